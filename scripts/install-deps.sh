@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The one place that lists ironkit's Debian 12 packages. Both README set-up commands and
+# .ci/run call it. Run as root on a fresh Debian 12 machine; idempotent.
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libpcl-dev libvtk9-dev libeigen3-dev libflann-dev libboost-all-dev
+  libopencv-dev libopencv-contrib-dev
+  libopenimageio-dev openimageio-tools
+  libosmesa6-dev libglew-dev
+  liborocos-kdl-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev libcli11-dev
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,16 @@
+// Images through OpenImageIO (format by extension: png, jpg, tif, exr). cv::Mat in/out:
+// CV_8UC1, CV_8UC3 (BGR, as OpenCV), CV_8UC4, CV_32FC1.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace ironkit {
+
+// @throws FileError
+void WriteImage(const std::string& path, const cv::Mat& image);
+// Reads the first channel as CV_8UC1 (masks) or all as CV_8UC3 BGR when color = true.
+// @throws FileError
+cv::Mat ReadImage(const std::string& path, bool color = false);
+
+}  // namespace ironkit

@@ -1,0 +1,33 @@
+// Surface normals by PCA over the radius ball (the point itself included), oriented toward a
+// viewpoint exactly as pcl::NormalEstimation does (flip when n . (vp - p) < 0).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/scan.h"
+
+namespace ironkit {
+
+struct NormalOptions {
+  double radius = 0.02;  // m; paper III-B "normal estimation radius = 0.02"
+  // Orientation viewpoint, in the frame of the points. The pipeline passes board-frame
+  // points, so (0,0,1000) makes normals point up, as the authors' code does.
+  Vec3f viewpoint{0.f, 0.f, 1000.f};
+  int threads = 0;  // 0 = all cores (see core/threads.h)
+  void Check() const;
+};
+
+struct NormalsResult {
+  std::vector<Vec3f> normals;     // NaN where the ball has < 3 points (as PCL)
+  std::vector<float> curvature;   // surface variation l0/(l0+l1+l2), NaN where undefined
+};
+
+// Fast exact implementation (the pipeline default): see normals.cc for the method.
+NormalsResult EstimateNormals(const std::vector<Vec3f>& points, const NormalOptions& options);
+
+// The PCL way (pcl::NormalEstimationOMP + pcl::search::KdTree), kept for agreement tests
+// and the side-by-side benchmark.
+NormalsResult EstimateNormalsPcl(const std::vector<Vec3f>& points, const NormalOptions& options);
+
+}  // namespace ironkit

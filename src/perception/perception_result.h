@@ -1,0 +1,62 @@
+// Everything the perception pipeline produces for one scan: plain data, consumed by the
+// writers (cli), the evaluation (eval), the figures (render) and the controller (control).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/scan.h"
+#include "perception/grid.h"
+
+namespace ironkit {
+
+enum class PerceptionStatus { kOk, kNoPlane, kNoGarment, kNoWrinkles };
+const char* ToString(PerceptionStatus status);  // "ok", "no_plane", "no_garment", "no_wrinkles"
+
+struct PerceptionResult {
+  PerceptionStatus status = PerceptionStatus::kNoPlane;
+  std::string message;   // human-readable reason for a non-ok status
+  std::string detector;  // "wild", "rsd", ...
+
+  // Board plane a x + b y + c z + d = 0 in the scan frame, normal pointing "up".
+  Eigen::Vector4d plane_scan = Eigen::Vector4d::Zero();
+  std::vector<std::uint32_t> plane_inliers;  // indices into Scan::points
+
+  // Garment: indices into Scan::points, and per garment point data (same order).
+  std::vector<std::uint32_t> garment;
+  std::vector<Vec3f> garment_board;      // positions in the board frame
+  std::vector<Vec3f> garment_normals;    // board frame, NaN where undefined
+  std::vector<float> descriptor;         // raw detector value per garment point (NaN = none)
+  std::vector<std::int32_t> garment_pixel;  // linear pixel index (row*cols+col) or -1
+  std::vector<std::uint8_t> garment_wrinkle;  // 1 when its pixel is in the wrinkle region
+
+  ImageGrid grid;
+  cv::Mat descriptor_image;   // CV_32F, per-pixel descriptor, NaN where no point
+  cv::Mat normalized_image;   // CV_32F, the image the thresholds were applied to
+  cv::Mat mask;               // CV_8U 0/255: a garment point projected here
+  cv::Mat inner_mask;         // CV_8U 0/255: mask after closing (border removed)
+  cv::Mat wrinkle_region;     // CV_8U 0/255: all blobs kept (after min area)
+  cv::Mat skeleton;           // CV_8U 0/255: skeleton of the blob the path follows
+  std::vector<cv::Point> contour;  // garment contour (of inner_mask), pixel coordinates
+
+  std::vector<Eigen::Vector2i> path_pixels;  // (col,row), start first
+  std::vector<Eigen::Vector3d> path_board;   // m, board frame (z on the cloth surface)
+  std::vector<Eigen::Vector3d> path_scan;    // m, scan frame
+  std::vector<Eigen::Vector3d> path_robot;   // m, robot frame when robot_from_scan given
+  bool has_robot_frame = false;
+
+  double wrinkleness = 0.0;   // garment points flagged wrinkle / garment points (eq. 8)
+  int wrinkle_pixels = 0;
+  std::vector<std::pair<std::string, double>> timings_s;  // stage -> seconds, in run order
+
+  double Timing(const std::string& stage) const;
+  // One line for tools to print.
+  std::string BriefReport() const;
+};
+
+}  // namespace ironkit
