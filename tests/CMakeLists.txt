@@ -1,1 +1,36 @@
-# filled in by its module
+include(GoogleTest)
+# One test binary per module: tests/<module>_*_test.cc -> ironkit_<module>_tests, so one
+# module's broken test never blocks another's. Modules add their libraries below.
+set(IRONKIT_TEST_DATA_DIR ${PROJECT_SOURCE_DIR})
+function(ironkit_module_tests module)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}_*_test.cc)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(ironkit_${module}_tests ${sources})
+  target_link_libraries(ironkit_${module}_tests PRIVATE ironkit_warnings GTest::gtest_main ${ARGN})
+  target_compile_definitions(ironkit_${module}_tests PRIVATE
+    IRONKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    IRONKIT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    IRONKIT_BINARY="$<TARGET_FILE:ironkit>")
+  add_dependencies(ironkit_${module}_tests ironkit)
+  gtest_discover_tests(ironkit_${module}_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "DISPLAY=")
+endfunction()
+
+ironkit_module_tests(core ironkit_core)
+ironkit_module_tests(io ironkit_io)
+ironkit_module_tests(perception ironkit_perception ironkit_io)
+ironkit_module_tests(cli ironkit_io nlohmann_json::nlohmann_json)
+if(TARGET ironkit_synth)
+  ironkit_module_tests(synth ironkit_synth ironkit_io)
+endif()
+if(TARGET ironkit_eval)
+  ironkit_module_tests(eval ironkit_eval ironkit_io)
+endif()
+if(TARGET ironkit_control)
+  ironkit_module_tests(control ironkit_control)
+endif()
+if(TARGET ironkit_render)
+  ironkit_module_tests(render ironkit_render ironkit_io)
+endif()

@@ -1,1 +1,10 @@
-# filled in by its module
+# The one binary: main.cc dispatches to cmd_<name>.cc, one file per subcommand.
+file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(ironkit ${CLI_SOURCES})
+target_link_libraries(ironkit PRIVATE ironkit_warnings ironkit_core ironkit_io ironkit_perception
+  nlohmann_json::nlohmann_json CLI11::CLI11)
+foreach(lib ironkit_eval ironkit_synth ironkit_control ironkit_render)
+  if(TARGET ${lib})
+    target_link_libraries(ironkit PRIVATE ${lib})
+  endif()
+endforeach()

@@ -1,0 +1,69 @@
+// All options of one perception run; every field's default is the paper's value (III-B)
+// or, where the paper is silent, the authors' code's value (../shared/reference-code-notes.md).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+
+#include "perception/normals.h"
+#include "perception/plane.h"
+#include "perception/segmentation.h"
+#include "perception/wild.h"
+
+namespace ironkit {
+
+struct ProjectionOptions {
+  double pixel_size = 0.005;  // m; authors: 5 mm pixels
+  // Paper: z-buffering (per pixel, the value of the highest point, so occluded cloth under a
+  // fold does not mix in). Authors' code: the mean of the pixel's points.
+  enum class Aggregate { kZBuffer, kMean } aggregate = Aggregate::kZBuffer;
+  void Check() const;
+};
+
+struct RegionOptions {
+  // Binary closing with erosion larger than dilation (paper: "erosion structuring element
+  // size = 11"; authors: dilate with a disc of radius 3 then erode with radius 11).
+  int dilation_radius_px = 3;
+  int erosion_radius_px = 11;
+  // Normalisation before the thresholds. kMinMax: (v - min) / (max - min) over the inner
+  // mask (paper). kNone: thresholds on raw values.
+  enum class Normalization { kMinMax, kNone } normalization = Normalization::kMinMax;
+  // Authors: min over the mask, max over the whole image; paper/default: both over the inner mask.
+  bool authors_min_max = false;
+  double lower_threshold = 0.4;   // L_t; paper III-B
+  double upper_threshold = 0.95;  // H_t; paper III-B
+  // Blobs smaller than this area are sensor-noise specks, not wrinkles (not in the paper;
+  // min-max normalisation alone always finds something). 4 cm^2 = 16 pixels of 5 mm.
+  double min_blob_area_m2 = 4e-4;
+  // Authors: only the largest blob, filled, is kept for the skeleton; the region used for
+  // wrinkleness keeps all blobs either way.
+  void Check() const;
+};
+
+struct PathOptions {
+  // Paper: start = leaf closest to the garment contour, end = the furthest. Authors' code:
+  // the opposite.
+  bool authors_start_end = false;
+  // Which blob(s) the path follows: the largest blob (authors) is the only option for now.
+  void Check() const;
+};
+
+struct PerceptionOptions {
+  std::string detector = "wild";  // "wild", "rsd", ... (see perception/detectors.h)
+  PlaneOptions plane;
+  SegmentationOptions segmentation;
+  NormalOptions normals;
+  WildOptions wild;
+  ProjectionOptions projection;
+  RegionOptions region;
+  PathOptions path;
+  // Height above the board plane up to which points are garment candidates (wrinkles are
+  // taller than the RANSAC threshold; anything higher is not cloth on the board).
+  double max_garment_height = 0.10;
+  std::optional<Eigen::Isometry3d> robot_from_scan;
+  int threads = 0;
+  void Check() const;
+};
+
+}  // namespace ironkit

@@ -1,0 +1,47 @@
+// Board plane (paper II-A): RANSAC planes, keep those whose normal is aligned with the up
+// axis, choose the highest one along up.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/scan.h"
+
+namespace ironkit {
+
+struct PlaneOptions {
+  double distance_threshold = 0.02;  // m; paper III-B "RANSAC threshold = 0.02"
+  // Up axis in the scan frame (KinectFusion output is in the camera frame, so this is a
+  // per-dataset setting). Normalised internally.
+  Eigen::Vector3d up{0.0, 0.0, 1.0};
+  // A candidate plane's normal n must satisfy |n . up| >= min_up_alignment (authors: 0.9).
+  double min_up_alignment = 0.9;
+  // Planes are extracted repeatedly until fewer than this fraction of the points remain
+  // (authors: 0.3) or max_planes were found.
+  double stop_remaining_fraction = 0.3;
+  int max_planes = 6;
+  // A plane needs at least this many inliers to count (a board seen by KinectFusion has
+  // tens of thousands; this rejects specks).
+  int min_inliers = 500;
+  int max_iterations = 1000;  // RANSAC iterations per extracted plane
+  // RANSAC runs on a voxel-downsampled copy (authors: 1 cm) for speed; the final inliers are
+  // taken on the full cloud with distance_threshold.
+  double voxel_size = 0.01;
+  unsigned random_seed = 42;
+  // Paper rule: the highest aligned plane (largest mean height along up). The authors' code
+  // picked the aligned plane nearest the camera origin instead.
+  enum class Choice { kHighestAlongUp, kNearestToOrigin } choice = Choice::kHighestAlongUp;
+  void Check() const;
+};
+
+struct PlaneResult {
+  bool found = false;
+  Eigen::Vector4d coefficients = Eigen::Vector4d::Zero();  // unit normal with n . up > 0
+  std::vector<std::uint32_t> inliers;  // indices into points within distance_threshold
+  int candidates = 0;                  // planes extracted before choosing
+};
+
+PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions& options);
+
+}  // namespace ironkit

@@ -1,0 +1,52 @@
+// Garment / board separation on the board plane's points (paper II-A): k-means (k = 2) on
+// (x, y, z, h, s, v), then Euclidean clustering keeps the main garment cluster.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/scan.h"
+
+namespace ironkit {
+
+struct SegmentationOptions {
+  int clusters = 2;  // paper: k = kG + kB = 2
+  // Feature scaling: x, y, z are each min-max normalised to [0,1] over the candidates
+  // (authors); h, s, v in [0,1]. colour_weight multiplies the hsv block (1 = unweighted,
+  // authors). Hue wraps around: with hue_as_circle it becomes (cos, sin) * s, which keeps
+  // reds together and makes hue meaningless for grey (s ~ 0) surfaces.
+  double spatial_weight = 1.0;
+  double colour_weight = 1.0;
+  bool hue_as_circle = false;  // false = the paper's / authors' plain h
+  int attempts = 3;            // k-means++ restarts (best compactness kept)
+  int max_iterations = 100;
+  unsigned random_seed = 7;
+  // Which cluster is the garment. The paper: "based on the spatial location of its
+  // centroid": kHighestCentroid = the cluster whose centroid is highest above the board
+  // (the garment lies on the board); kCentralCentroid = centroid nearest the plane points'
+  // centroid; kSmallest = fewer points (a rule that fails when the garment covers the board).
+  enum class GarmentRule { kHighestCentroid, kCentralCentroid, kSmallest } rule =
+      GarmentRule::kHighestCentroid;
+  // Points kept for segmentation: board-frame height >= min_height (authors: -0.01 m).
+  double min_height = -0.01;
+  // Euclidean cleanup (authors): tolerance 5 mm, clusters of >= 100 points, keep largest.
+  double cluster_tolerance = 0.005;
+  int min_cluster_size = 100;
+  void Check() const;
+};
+
+struct SegmentationResult {
+  std::vector<std::uint32_t> garment;  // indices into the input points, ascending
+  std::vector<int> cluster_of;         // k-means cluster per candidate (diagnostics)
+  int garment_cluster = -1;
+  std::size_t candidates = 0;
+};
+
+// points_board: points in the board frame (z = height above the plane), colors per point.
+// candidates: indices (into points_board) of the board plane's points.
+SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board,
+                                  const std::vector<Rgb>& colors,
+                                  const std::vector<std::uint32_t>& candidates,
+                                  const SegmentationOptions& options);
+
+}  // namespace ironkit
