@@ -1,0 +1,57 @@
+#include "io/image_io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/check.h"
+
+namespace ironkit {
+
+void WriteImage(const std::string& path, const cv::Mat& image) {
+  if (image.empty()) throw FileError(path, "refusing to write an empty image");
+  cv::Mat img = image;
+  if (!img.isContinuous()) img = img.clone();
+  OIIO::TypeDesc type;
+  switch (img.depth()) {
+    case CV_8U: type = OIIO::TypeDesc::UINT8; break;
+    case CV_16U: type = OIIO::TypeDesc::UINT16; break;
+    case CV_32F: type = OIIO::TypeDesc::FLOAT; break;
+    default: throw FileError(path, "unsupported image depth for writing");
+  }
+  if (img.channels() == 3) cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
+  if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2RGBA);
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) throw FileError(path, "no image writer for this extension: " + OIIO::geterror());
+  OIIO::ImageSpec spec(img.cols, img.rows, img.channels(), type);
+  if (!out->open(path, spec)) throw FileError(path, "cannot open for writing: " + out->geterror());
+  if (!out->write_image(type, img.data)) throw FileError(path, "write failed: " + out->geterror());
+  out->close();
+}
+
+cv::Mat ReadImage(const std::string& path, bool color) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw FileError(path, "cannot read image: " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  std::vector<std::uint8_t> pixels(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, pixels.data()))
+    throw FileError(path, "cannot decode image: " + in->geterror());
+  in->close();
+  cv::Mat all(spec.height, spec.width, CV_8UC(spec.nchannels), pixels.data());
+  if (!color) {
+    cv::Mat first;
+    cv::extractChannel(all, first, 0);
+    return first;
+  }
+  cv::Mat bgr;
+  if (spec.nchannels >= 3) {
+    std::vector<cv::Mat> ch;
+    cv::split(all, ch);
+    cv::merge(std::vector<cv::Mat>{ch[2], ch[1], ch[0]}, bgr);
+  } else {
+    cv::cvtColor(all, bgr, cv::COLOR_GRAY2BGR);
+  }
+  return bgr;
+}
+
+}  // namespace ironkit
