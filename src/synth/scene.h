@@ -1,0 +1,299 @@
+// Simulated ironing scenes with exact ground truth, and a simulated KinectFusion scanner.
+//
+// Frames (names follow ARCHITECTURE.md):
+// - board frame: origin at the middle of the ironing board's top surface (halfway between tail
+//   and nose tip, on the long axis), +x along the board towards the rounded nose, +y across,
+//   +z up; the board top (cover) is the plane z = 0, the floor is z = -board.height.
+// - robot frame: TEO's waist frame (root of the trunk/head/arm chains of
+//   ../shared/teo-right-arm.md): +x forward, +y left, +z up. Scene::robot_from_board.
+// - camera frame (optical, OpenCV/KinectFusion convention): +x right, +y down, +z forward.
+// - scan frame: the frame a KinectFusion mesh is expressed in = the camera frame at the head's
+//   reference pose (the centre of the pan/tilt sweep). Its up axis is NOT +z
+//   (Scene::UpInScan(), about (0, -0.7, -0.7) for the default head); Scene::BoardFromScan().
+//
+// The garment is a height field over the board top (GarmentGrid), MUTABLE from outside: a mock
+// arm presses wrinkles flat by lowering GarmentGrid::height towards GarmentGrid::flat (see
+// PressFlat). Ground truth is always recomputed from the current state (ComputeLabelGrid).
+//
+// Labelling rule (imitates a person marking the visible wrinkle):
+//   excess(c) = height(c) - flat(c)  for garment cells on the board top;
+//   every such cell is owned by at most one wrinkle (wrinkle_id, fixed when the scene is made:
+//   the wrinkle with the largest generated excess there);
+//   peak(w) = max excess(c) over the cells owned by w (CURRENT state);
+//   wrinkle w is visible  iff  peak(w) >= LabelOptions::min_wrinkle_height;
+//   cell c is labelled w  iff  w is visible and excess(c) >= LabelOptions::label_fraction * peak(w).
+// A scan vertex gets label = w (1-based wrinkle number, 0 = none) when it is a garment vertex
+// whose board-frame xy falls in a labelled cell, and garment = 1 when it lies on the garment
+// (top or drooping edge), see ClassifyPoint.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/scan.h"
+
+namespace ironkit::synth {
+
+using Vec2d = Eigen::Vector2d;
+using Vec3d = Eigen::Vector3d;
+
+// ---------------------------------------------------------------------------------------------
+// Scene description
+// ---------------------------------------------------------------------------------------------
+
+// Ironing board: a tapered top with a rounded nose, a cover colour, legs.
+struct Board {
+  double length = 1.22;           // m, tail (x = -length/2) to nose tip (x = +length/2)
+  double tail_half_width = 0.19;  // m, half width at the square tail (38 cm board)
+  double nose_radius = 0.075;     // m, the nose is a half disc of this radius
+  double thickness = 0.03;        // m, top cover + frame; sides drawn from z = 0 to -thickness
+  double height = 0.86;           // m, board top above the floor
+  Rgb cover_color{200, 200, 195};
+  Rgb leg_color{110, 110, 115};
+  Rgb floor_color{150, 120, 90};
+  struct Leg {
+    Vec3d top, bottom;  // board frame, m
+    double radius = 0.012;
+  };
+  std::vector<Leg> legs;  // filled by MakeScene (an X frame under the board)
+
+  // Half width of the top at x (0 outside [-length/2, length/2]).
+  double HalfWidthAt(double x) const;
+  bool Contains(const Vec2d& p_board) const;
+  // Closed outline polygon of the top, counter-clockwise, about `samples` points.
+  std::vector<Vec2d> Outline(int samples = 256) const;
+};
+
+enum class GarmentType { kFlatPatch, kTShirt, kTrouserLeg, kTowel };
+const char* ToString(GarmentType type);  // "patch", "tshirt", "trouser_leg", "towel"
+
+// One wrinkle: a ridge along a smooth curve. Generated excess height at a point with distance
+// d to the centreline and arc-length position s along it (0..length):
+//   excess = height * 0.5 * (1 + cos(pi * d / (width/2)))  * taper(s)   for d < width/2, else 0
+//   taper(s) = 1 in the middle, 0.5 * (1 - cos(pi * t / e)) within e = min(length/4, width)
+//              of either end, with t the distance to that end.
+struct Wrinkle {
+  std::vector<Vec2d> centreline;  // board-frame xy polyline samples along a smooth curve, m
+  double height = 0.01;           // m, generated peak above the flat cloth
+  double width = 0.04;            // m, full base width of the cross-section
+  double length = 0.2;            // m, arc length of the centreline
+};
+// The generated excess of one wrinkle at board-frame point p (formula above).
+double RidgeExcess(const Wrinkle& wrinkle, const Vec2d& p_board);
+
+// The garment as a height field over the board top. Cell (ix, iy) has its centre at
+// origin + cell * (ix, iy) in board-frame xy; arrays are row-major, index iy * nx + ix.
+// `mask` is the garment's flat layout (silhouette). On the board top the cloth surface is at
+// z = height(c). Beyond the board outline the cloth droops around the edge: a layout point at
+// distance e beyond the outline hangs at arc length e along a quarter circle of radius
+// Scene::drape_radius then straight down (DrapePoint); there height(c) is unused.
+struct GarmentGrid {
+  Vec2d origin = Vec2d::Zero();  // board xy of the centre of cell (0, 0), m
+  double cell = 0.002;           // m
+  int nx = 0, ny = 0;
+  std::vector<std::uint8_t> mask;        // 1 where the garment lies
+  std::vector<float> flat;               // m above the board top, the unwrinkled cloth surface
+  std::vector<float> height;             // m above the board top, CURRENT cloth surface (mutable)
+  std::vector<std::uint8_t> wrinkle_id;  // 0 none, w = owned by wrinkles[w - 1] (fixed)
+
+  std::size_t Index(int ix, int iy) const { return static_cast<std::size_t>(iy) * nx + ix; }
+  Vec2d CellCentre(int ix, int iy) const { return origin + cell * Vec2d(ix, iy); }
+  // Nearest cell of p; false when p is outside the grid.
+  bool CellOf(const Vec2d& p_board, int* ix, int* iy) const;
+  // Bilinear height (current) at p; NaN outside the grid.
+  double HeightAt(const Vec2d& p_board) const;
+};
+
+// Robot head (scanner) model: the pan/tilt neck of TEO carrying the RGB-D camera.
+// Neck frame N: at the pan joint, axes of the robot frame. Pan rotates about N's z, then
+// tilt_offset up to the tilt joint, tilt rotates about y with POSITIVE tilt looking DOWN (the
+// sign convention of this model; TEO's encoder sign may differ), then camera_offset to the
+// optical centre, optical axis along the tilted x.
+struct HeadModel {
+  Eigen::Isometry3d robot_from_neck = Eigen::Isometry3d::Identity();
+  double tilt_offset = 0.0325;                    // m, pan joint -> tilt joint (teo-right-arm.md)
+  Vec3d camera_offset = Vec3d(0.06, 0.0, 0.09);   // m, tilt joint -> optical centre (assumed)
+  double pan0_deg = -45.0;   // reference pose (sweep centre, scan frame); robot looks right
+  double tilt0_deg = 42.0;   // looking down at the board
+  // Camera (optical) frame in the robot frame at the given head angles.
+  Eigen::Isometry3d RobotFromCamera(double pan_deg, double tilt_deg) const;
+};
+
+struct Scene {
+  std::string preset;
+  std::uint64_t seed = 0;
+  int index = 0;
+  Board board;
+  GarmentType garment_type = GarmentType::kFlatPatch;
+  Rgb garment_color{40, 60, 140};
+  std::string color_name;        // e.g. "navy", "charcoal", "white"
+  double garment_yaw_deg = 0.0;  // layout rotation on the board
+  GarmentGrid garment;
+  std::vector<Wrinkle> wrinkles;
+  double drape_radius = 0.025;  // m, bend radius of the cloth over the board edge
+  double drape_max = 0.25;      // m, longest hanging length kept
+  HeadModel head;
+  Eigen::Isometry3d robot_from_board = Eigen::Isometry3d::Identity();
+
+  Eigen::Isometry3d BoardFromCamera(double pan_deg, double tilt_deg) const;
+  // The scan frame: camera at (head.pan0_deg, head.tilt0_deg).
+  Eigen::Isometry3d BoardFromScan() const;
+  Eigen::Isometry3d RobotFromScan() const { return robot_from_board * BoardFromScan(); }
+  Vec3d UpInScan() const;  // board +z expressed in the scan frame
+};
+
+// 3D board-frame position of the cloth at layout point p (on the top: (p, height(p)); beyond
+// the outline: the drooping edge). `offset` is added along the cloth's outward normal (m).
+Vec3d DrapePoint(const Scene& scene, const Vec2d& p_layout, double offset);
+
+// ---------------------------------------------------------------------------------------------
+// Ground truth
+// ---------------------------------------------------------------------------------------------
+
+struct LabelOptions {
+  // Fraction of the wrinkle's current peak above which a cell is "visibly wrinkled": 0.25 of a
+  // raised-cosine ridge is its central two thirds, about where a person draws the outline.
+  double label_fraction = 0.25;
+  // A wrinkle whose current peak is below this no longer counts (ironed flat): 2 mm, about
+  // the height a KinectFusion mesh still resolves at 1 m.
+  double min_wrinkle_height = 0.002;  // m
+  void Check() const;
+};
+
+struct WrinkleState {
+  int id = 0;                     // 1-based
+  double peak_height = 0.0;       // m, current
+  bool visible = false;           // peak_height >= min_wrinkle_height
+  std::size_t labelled_cells = 0;
+};
+
+struct LabelGrid {
+  std::vector<std::uint8_t> label;  // per GarmentGrid cell: 0 or the 1-based wrinkle id
+  std::vector<WrinkleState> wrinkles;
+  int visible_wrinkles = 0;
+  std::size_t garment_cells = 0;   // mask cells on the board top
+  std::size_t labelled_cells = 0;
+};
+LabelGrid ComputeLabelGrid(const Scene& scene, const LabelOptions& options = {});
+
+enum class Surface : std::uint8_t { kNone = 0, kFloor, kBoard, kLeg, kGarment };
+struct PointTruth {
+  Surface surface = Surface::kNone;
+  std::uint8_t label = 0;  // 1-based wrinkle id or 0
+  Rgb color{0, 0, 0};      // unshaded surface colour
+};
+// What the board-frame point p (a reconstructed vertex near a surface) lies on.
+PointTruth ClassifyPoint(const Scene& scene, const LabelGrid& labels, const Vec3d& p_board);
+
+// (Re)computes vertex_properties "label" and "garment" of a scan in the frame
+// board_from_scan from the scene's current state.
+void LabelScan(const Scene& scene, const Eigen::Isometry3d& board_from_scan,
+               const LabelOptions& options, Scan* scan);
+
+// Presses the garment flat under a rectangle (e.g. the iron's sole plate) on the board top:
+// height = flat + keep_fraction * (height - flat) for cells inside it. keep_fraction in [0, 1].
+void PressFlat(GarmentGrid* garment, const Vec2d& centre_board, double yaw_rad,
+               const Vec2d& half_extents, double keep_fraction);
+
+// ---------------------------------------------------------------------------------------------
+// Scene generation
+// ---------------------------------------------------------------------------------------------
+
+// Presets: "paper10" (10 scans: 1 wrinkle x5, 2 wrinkles x5), "tune" (flat, 1, 2, 3 wrinkles),
+// "mixed" (all garments and colours, 0-3 wrinkles), "hard" (white on light grey, dark on dark,
+// wide shallow wrinkles, more sensor noise), "dense" (a 2-wrinkle scene for --points).
+std::vector<std::string> PresetNames();
+int PresetDefaultCount(const std::string& preset);  // @throws Error for an unknown preset
+
+struct SceneOptions {
+  std::string preset = "paper10";
+  std::uint64_t seed = 1;  // with index, fully determines the scene
+  int index = 0;           // scan number within the preset (its garment/wrinkle plan)
+  void Check() const;      // @throws Error: unknown preset, index < 0
+};
+Scene MakeScene(const SceneOptions& options);
+
+// ---------------------------------------------------------------------------------------------
+// Scanner
+// ---------------------------------------------------------------------------------------------
+
+struct CameraIntrinsics {
+  int width = 640, height = 480;        // px (Kinect / Xtion depth stream)
+  double fx = 525.0, fy = 525.0;        // px, the usual Kinect calibration
+  double cx = 319.5, cy = 239.5;        // px
+};
+
+struct ScannerOptions {
+  CameraIntrinsics intrinsics;
+  // Sweep: a serpentine over pan x tilt around the head's reference pose, like moving the neck
+  // while KinectFusion integrates.
+  int pan_steps = 7;
+  int tilt_steps = 3;
+  double pan_span_deg = 24.0;   // total pan range of the sweep
+  double tilt_span_deg = 10.0;  // total tilt range
+  // Depth noise (Nguyen et al. 2012, Kinect v1): sigma_z = a + b (z - 0.4)^2 [m], scaled.
+  double noise_a = 0.0012;      // m
+  double noise_b = 0.0019;      // 1/m
+  double noise_scale = 1.0;     // multiplies sigma_z ("hard" uses 2)
+  double min_range = 0.45;      // m, no depth closer
+  double max_range = 3.5;       // m
+  // Missing pixels at grazing angles: the dropout probability rises linearly from 0 at
+  // grazing_start_deg to 1 at grazing_full_deg (angle between the ray and the surface normal).
+  double grazing_start_deg = 65.0;
+  double grazing_full_deg = 82.0;
+  double random_dropout = 0.01;  // probability of a missing pixel anywhere
+  // TSDF fusion, restricted to a box around the board (board frame, m).
+  double voxel = 0.0022;        // m; ~100k vertices for a board-top scene
+  double truncation_voxels = 4; // truncation distance in voxels
+  double margin_xy = 0.08;      // m, box beyond the board outline
+  double box_z_min = -0.30;     // m, below the top (drooping edges)
+  double box_z_max = 0.10;      // m, above the top
+  LabelOptions labels;
+  std::uint64_t seed = 0;       // noise seed (combined with the scene seed)
+  void Check() const;
+};
+
+// One simulated depth frame (metres along the optical axis, 0 = missing) and, for tests, the
+// noise-free depth and the incidence angle per pixel.
+struct DepthFrame {
+  int width = 0, height = 0;
+  std::vector<float> depth;        // noisy, 0 = missing
+  std::vector<float> true_depth;   // noise-free, 0 = nothing hit / out of range
+  std::vector<float> incidence_deg;  // angle between ray and surface normal
+};
+DepthFrame RenderDepth(const Scene& scene, const Eigen::Isometry3d& board_from_camera,
+                       const ScannerOptions& options, std::uint64_t frame_seed);
+
+struct KinfuResult {
+  Scan scan;                          // scan (camera) frame, "label" and "garment" properties
+  Eigen::Isometry3d board_from_scan = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d robot_from_scan = Eigen::Isometry3d::Identity();
+  Vec3d up_in_scan = Vec3d::UnitZ();
+  int frames = 0;
+  double missing_pixel_fraction = 0.0;  // over the frames' pixels that hit the scene
+  std::size_t allocated_voxels = 0;
+};
+// Renders the sweep, fuses it into a TSDF and extracts the marching-cubes vertices (each
+// zero crossing on a voxel edge once; no faces). Deterministic for (scene, options) whatever
+// the thread count. @throws Error on invalid options.
+KinfuResult SimulateKinfu(const Scene& scene, const ScannerOptions& options);
+inline Scan SimulateKinfuScan(const Scene& scene, const ScannerOptions& options) {
+  return SimulateKinfu(scene, options).scan;
+}
+
+// Dense benchmark scene: about `points` points sampled directly on the visible surfaces of
+// the board top and the garment (jittered grid, small Gaussian noise), in the scan frame,
+// with "label" and "garment".
+struct DenseOptions {
+  std::size_t points = 250000;
+  double noise_sigma = 0.0003;  // m, along z
+  std::uint64_t seed = 0;
+  LabelOptions labels;
+  void Check() const;
+};
+Scan SampleDenseScene(const Scene& scene, const DenseOptions& options);
+
+}  // namespace ironkit::synth
