@@ -8,6 +8,7 @@
 
 #include "perception/normals.h"
 #include "perception/plane.h"
+#include "perception/rsd.h"
 #include "perception/segmentation.h"
 #include "perception/wild.h"
 
@@ -22,10 +23,12 @@ struct ProjectionOptions {
 };
 
 struct RegionOptions {
-  // Binary closing with erosion larger than dilation (paper: "erosion structuring element
-  // size = 11"; authors: dilate with a disc of radius 3 then erode with radius 11).
-  int dilation_radius_px = 3;
-  int erosion_radius_px = 11;
+  // Binary closing with erosion larger than dilation, elliptic elements, sizes in pixels
+  // (diameters). Paper III-B: "erosion structuring element size = 11"; the dilation size is
+  // not given: 7 is the authors' disc of radius 3. The authors' code eroded with a disc of
+  // radius 11, i.e. size 23 (set erosion_size_px = 23 to compare).
+  int dilation_size_px = 7;
+  int erosion_size_px = 11;
   // Normalisation before the thresholds. kMinMax: (v - min) / (max - min) over the inner
   // mask (paper). kNone: thresholds on raw values.
   enum class Normalization { kMinMax, kNone } normalization = Normalization::kMinMax;
@@ -55,6 +58,7 @@ struct PerceptionOptions {
   SegmentationOptions segmentation;
   NormalOptions normals;
   WildOptions wild;
+  RsdOptions rsd;
   ProjectionOptions projection;
   RegionOptions region;
   PathOptions path;

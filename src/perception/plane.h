@@ -28,7 +28,8 @@ struct PlaneOptions {
   // RANSAC runs on a voxel-downsampled copy (authors: 1 cm) for speed; the final inliers are
   // taken on the full cloud with distance_threshold.
   double voxel_size = 0.01;
-  unsigned random_seed = 42;
+  // RANSAC sampling is deterministic: PCL's sample-consensus models draw from their own
+  // generator with a fixed seed (12345), not from a global RNG.
   // Paper rule: the highest aligned plane (largest mean height along up). The authors' code
   // picked the aligned plane nearest the camera origin instead.
   enum class Choice { kHighestAlongUp, kNearestToOrigin } choice = Choice::kHighestAlongUp;

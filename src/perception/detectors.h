@@ -1,0 +1,53 @@
+// The registry of wrinkle detectors. A detector turns the garment (board frame, normals) into
+// one raw value per point; the common image stages (projection, normalisation, thresholds)
+// then make the wrinkle region, unless the detector provides its own region stage.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "perception/normals.h"
+#include "perception/perception_options.h"
+#include "perception/projection.h"
+
+namespace ironkit {
+
+struct DetectorInput {
+  const std::vector<Vec3f>& points_board;  // garment points, board frame
+  const NormalsResult& normals;            // per garment point (board frame)
+  const PerceptionOptions& options;
+};
+
+// For detectors with their own region stage (e.g. height-map based).
+struct DetectorImageInput {
+  const std::vector<Vec3f>& points_board;
+  const std::vector<float>& values;  // the detector's per-point values
+  const Projection& projection;      // values, height, mask images on the grid
+  const cv::Mat& inner_mask;
+  const PerceptionOptions& options;
+};
+
+struct DetectorInfo {
+  std::string name;
+  std::string description;
+  std::function<std::vector<float>(const DetectorInput&)> compute;
+  // Default thresholds on the normalised image and where they come from.
+  double lower_threshold = 0.4;
+  double upper_threshold = 0.95;
+  RegionOptions::Normalization normalization = RegionOptions::Normalization::kMinMax;
+  std::string thresholds_source;
+  // Optional: returns the CV_8U 0/255 wrinkle region (before the minimum-area filter) and
+  // optionally the image to show as "normalized". Null = the common threshold stage.
+  std::function<cv::Mat(const DetectorImageInput&, cv::Mat* shown)> region;
+};
+
+const std::vector<DetectorInfo>& Detectors();
+const DetectorInfo* FindDetector(const std::string& name);  // nullptr if unknown
+std::vector<std::string> RegisteredDetectors();
+
+// Options with the defaults of `detector`: the paper's for "wild"; the registered thresholds
+// (from the tuning split) for the others. @throws Error for an unknown detector.
+PerceptionOptions DefaultOptionsFor(const std::string& detector);
+
+}  // namespace ironkit

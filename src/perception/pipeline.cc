@@ -1,0 +1,213 @@
+#include "perception/pipeline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_set>
+
+#include "core/check.h"
+#include "core/log.h"
+#include "core/threads.h"
+#include "core/timer.h"
+#include "perception/board_frame.h"
+#include "perception/detectors.h"
+#include "perception/projection.h"
+#include "perception/region.h"
+#include "perception/skeleton_path.h"
+
+namespace ironkit {
+
+void PerceptionOptions::Check() const {
+  IRONKIT_CHECK(FindDetector(detector) != nullptr, "detector = '", detector, "' is not registered");
+  plane.Check();
+  segmentation.Check();
+  normals.Check();
+  wild.Check();
+  rsd.Check();
+  projection.Check();
+  region.Check();
+  path.Check();
+  IRONKIT_CHECK_OPTION(max_garment_height > 0, "max_garment_height", max_garment_height, "> 0");
+  IRONKIT_CHECK_OPTION(threads >= 0, "threads", threads, ">= 0 (0 = all cores)");
+}
+
+namespace {
+
+class StageClock {
+ public:
+  explicit StageClock(PerceptionResult& r) : result_(r) {}
+  void Stage(const std::string& name) {
+    const double s = timer_.Seconds();
+    result_.timings_s.emplace_back(name, s);
+    total_ += s;
+    log::Progress("[perceive] " + name + " " + std::to_string(s) + " s");
+    timer_.Reset();
+  }
+  void Finish() { result_.timings_s.emplace_back("total", total_ + timer_.Seconds()); }
+
+ private:
+  PerceptionResult& result_;
+  Timer timer_;
+  double total_ = 0;
+};
+
+// Points that may be garment: within the plane's inlier band, or up to max_height above it,
+// over the board's footprint (1 cm cells occupied by plane inliers). Wrinkles rise above the
+// RANSAC band, so the inliers alone would cut their crests off.
+std::vector<std::uint32_t> GarmentCandidates(const std::vector<Vec3f>& points_board,
+                                             const std::vector<std::uint32_t>& inliers,
+                                             double min_height, double max_height) {
+  constexpr double kCell = 0.01;
+  const auto key = [](double x, double y) {
+    const auto ix = static_cast<long long>(std::floor(x / kCell));
+    const auto iy = static_cast<long long>(std::floor(y / kCell));
+    return (ix << 32) ^ (iy & 0xffffffffLL);
+  };
+  std::unordered_set<long long> footprint;
+  footprint.reserve(inliers.size() / 4 + 16);
+  for (std::uint32_t i : inliers) footprint.insert(key(points_board[i].x(), points_board[i].y()));
+  std::vector<std::uint32_t> out;
+  for (std::size_t i = 0; i < points_board.size(); ++i) {
+    const Vec3f& p = points_board[i];
+    if (p.z() < min_height || p.z() > max_height) continue;
+    if (footprint.count(key(p.x(), p.y()))) out.push_back(static_cast<std::uint32_t>(i));
+  }
+  return out;
+}
+
+}  // namespace
+
+PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& options_in) {
+  options_in.Check();
+  PerceptionOptions options = options_in;
+  const int threads = ResolveThreads(options.threads);
+  options.normals.threads = options.normals.threads > 0 ? options.normals.threads : threads;
+  options.wild.threads = options.wild.threads > 0 ? options.wild.threads : threads;
+  options.rsd.threads = options.rsd.threads > 0 ? options.rsd.threads : threads;
+  const DetectorInfo& detector = *FindDetector(options.detector);
+
+  PerceptionResult result;
+  result.detector = options.detector;
+  StageClock clock(result);
+  IRONKIT_CHECK(!scan.points.empty(), "scan '", scan.source, "' has no points");
+
+  // 1. Board plane.
+  const PlaneResult plane = FindBoardPlane(scan.points, options.plane);
+  clock.Stage("plane");
+  if (!plane.found) {
+    result.status = PerceptionStatus::kNoPlane;
+    result.message = "no plane with |n.up| >= " + std::to_string(options.plane.min_up_alignment) +
+                     " and >= " + std::to_string(options.plane.min_inliers) + " inliers (up = " +
+                     std::to_string(options.plane.up.x()) + "," + std::to_string(options.plane.up.y()) +
+                     "," + std::to_string(options.plane.up.z()) + ")";
+    clock.Finish();
+    return result;
+  }
+  result.plane_scan = plane.coefficients;
+  result.plane_inliers = plane.inliers;
+  const Eigen::Isometry3d board_from_scan = BoardFromScan(scan.points, plane.inliers, plane.coefficients);
+  result.grid.board_from_scan = board_from_scan;
+
+  // 2. Garment segmentation.
+  const std::vector<Vec3f> points_board = Transform(board_from_scan, scan.points);
+  const std::vector<std::uint32_t> candidates =
+      GarmentCandidates(points_board, plane.inliers, options.segmentation.min_height, options.max_garment_height);
+  std::vector<Rgb> grey;
+  if (!scan.has_colors()) grey.assign(scan.size(), Rgb{128, 128, 128});
+  const SegmentationResult seg =
+      SegmentGarment(points_board, scan.has_colors() ? scan.colors : grey, candidates, options.segmentation);
+  clock.Stage("segmentation");
+  if (seg.garment.empty()) {
+    result.status = PerceptionStatus::kNoGarment;
+    result.message = "no garment cluster of >= " + std::to_string(options.segmentation.min_cluster_size) +
+                     " points among " + std::to_string(candidates.size()) + " board-plane points";
+    clock.Finish();
+    return result;
+  }
+  result.garment = seg.garment;
+  result.garment_board.reserve(seg.garment.size());
+  for (std::uint32_t i : seg.garment) result.garment_board.push_back(points_board[i]);
+
+  // 3. Normals and the descriptor, on the garment in the board frame.
+  const NormalsResult normals = EstimateNormals(result.garment_board, options.normals);
+  result.garment_normals = normals.normals;
+  clock.Stage("normals");
+  result.descriptor = detector.compute(DetectorInput{result.garment_board, normals, options});
+  IRONKIT_CHECK(result.descriptor.size() == result.garment_board.size(), "detector '", detector.name,
+                "' returned ", result.descriptor.size(), " values for ", result.garment_board.size(), " points");
+  clock.Stage("descriptor");
+
+  // 4. Projection to the top-view image.
+  ImageGrid grid = MakeGrid(result.garment_board, options.projection.pixel_size);
+  grid.board_from_scan = board_from_scan;
+  Projection projection = ProjectToImage(result.garment_board, result.descriptor, grid, options.projection);
+  result.grid = grid;
+  result.descriptor_image = projection.values;
+  result.mask = projection.mask;
+  result.garment_pixel = projection.pixel_of;
+  clock.Stage("projection");
+
+  // 5. Mask closing, normalisation, thresholds (or the detector's own region stage).
+  Region region = ExtractWrinkleRegion(projection.values, projection.mask, grid.pixel_size, options.region);
+  if (detector.region) {
+    cv::Mat shown;
+    const cv::Mat raw = detector.region(
+        DetectorImageInput{result.garment_board, result.descriptor, projection, region.inner_mask, options}, &shown);
+    const int min_pixels = static_cast<int>(
+        std::ceil(options.region.min_blob_area_m2 / (grid.pixel_size * grid.pixel_size)));
+    cv::Mat as_float;
+    raw.convertTo(as_float, CV_32F, 1.0 / 255.0);
+    region.region = ThresholdRegion(as_float, region.inner_mask, 0.5, 2.0, std::max(1, min_pixels), &region.blobs);
+    region.largest_blob = LargestBlobFilled(region.region);
+    if (!shown.empty()) region.normalized = shown;
+  }
+  result.inner_mask = region.inner_mask;
+  result.contour = region.contour;
+  result.normalized_image = region.normalized;
+  result.wrinkle_region = region.region;
+  result.wrinkle_pixels = cv::countNonZero(region.region);
+  result.garment_wrinkle.assign(result.garment.size(), 0);
+  std::size_t flagged = 0;
+  for (std::size_t i = 0; i < result.garment.size(); ++i) {
+    const int px = result.garment_pixel[i];
+    if (px >= 0 && region.region.data[px]) {
+      result.garment_wrinkle[i] = 1;
+      ++flagged;
+    }
+  }
+  result.wrinkleness = static_cast<double>(flagged) / static_cast<double>(result.garment.size());
+  clock.Stage("region");
+
+  // 6. Skeleton and path of the largest blob.
+  if (result.wrinkle_pixels == 0) {
+    result.status = PerceptionStatus::kNoWrinkles;
+    result.message = "no wrinkle region passed the thresholds and the minimum area";
+    result.skeleton = cv::Mat::zeros(region.region.size(), CV_8U);
+    clock.Stage("path");
+    clock.Finish();
+    return result;
+  }
+  const SkeletonPath path = ComputeIroningPath(region.largest_blob, region.inner_mask, options.path);
+  result.skeleton = path.skeleton;
+  result.path_pixels = path.pixels;
+  // Back to 3D: pixel centre in the board frame at the cloth height of that pixel.
+  std::vector<float> heights;
+  for (const Vec3f& p : result.garment_board) heights.push_back(p.z());
+  std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+  const double median_height = heights[heights.size() / 2];
+  const Eigen::Isometry3d scan_from_board = board_from_scan.inverse();
+  for (const Eigen::Vector2i& px : result.path_pixels) {
+    const Eigen::Vector2d xy = grid.CenterOf(px.x(), px.y());
+    const float h = projection.height.at<float>(px.y(), px.x());
+    const Eigen::Vector3d p_board(xy.x(), xy.y(), std::isfinite(h) ? h : median_height);
+    result.path_board.push_back(p_board);
+    result.path_scan.push_back(scan_from_board * p_board);
+    if (options.robot_from_scan) result.path_robot.push_back(*options.robot_from_scan * result.path_scan.back());
+  }
+  result.has_robot_frame = options.robot_from_scan.has_value();
+  result.status = result.path_pixels.empty() ? PerceptionStatus::kNoWrinkles : PerceptionStatus::kOk;
+  clock.Stage("path");
+  clock.Finish();
+  return result;
+}
+
+}  // namespace ironkit

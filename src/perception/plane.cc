@@ -1,0 +1,106 @@
+#include "perception/plane.h"
+
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <cmath>
+
+#include "core/check.h"
+#include "perception/pcl_bridge.h"
+
+namespace ironkit {
+
+void PlaneOptions::Check() const {
+  IRONKIT_CHECK_OPTION(distance_threshold > 0, "plane.distance_threshold", distance_threshold, "> 0");
+  IRONKIT_CHECK_OPTION(up.norm() > 1e-9 && up.allFinite(), "plane.up", up.transpose(), "a finite nonzero vector");
+  IRONKIT_CHECK_OPTION(min_up_alignment >= 0 && min_up_alignment <= 1, "plane.min_up_alignment", min_up_alignment, "in [0, 1]");
+  IRONKIT_CHECK_OPTION(stop_remaining_fraction >= 0 && stop_remaining_fraction < 1, "plane.stop_remaining_fraction", stop_remaining_fraction, "in [0, 1)");
+  IRONKIT_CHECK_OPTION(max_planes >= 1, "plane.max_planes", max_planes, ">= 1");
+  IRONKIT_CHECK_OPTION(min_inliers >= 3, "plane.min_inliers", min_inliers, ">= 3");
+  IRONKIT_CHECK_OPTION(max_iterations >= 1, "plane.max_iterations", max_iterations, ">= 1");
+  IRONKIT_CHECK_OPTION(voxel_size >= 0, "plane.voxel_size", voxel_size, ">= 0 (0 = no downsampling)");
+}
+
+PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions& options) {
+  options.Check();
+  PlaneResult result;
+  const Eigen::Vector3d up = options.up.normalized();
+  auto cloud = ToPclXyz(points);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr work(new pcl::PointCloud<pcl::PointXYZ>);
+  if (options.voxel_size > 0) {
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setInputCloud(cloud);
+    grid.setLeafSize(options.voxel_size, options.voxel_size, options.voxel_size);
+    grid.filter(*work);
+  } else {
+    *work = *cloud;
+  }
+  // The voxel grid shrinks the cloud; scale the inlier floor with it.
+  const double shrink = static_cast<double>(work->size()) / std::max<std::size_t>(1, points.size());
+  const int min_inliers_work = std::max(3, static_cast<int>(options.min_inliers * shrink));
+
+  // Repeated extraction (authors' code): only planes whose normal is within
+  // acos(min_up_alignment) of the up axis are accepted by the perpendicular-plane model, which
+  // encodes the paper's prior directly in the RANSAC model.
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(options.distance_threshold);
+  seg.setMaxIterations(options.max_iterations);
+  seg.setAxis(up.cast<float>());
+  seg.setEpsAngle(std::acos(std::clamp(options.min_up_alignment, 0.0, 1.0)));
+
+  const std::size_t stop_below = static_cast<std::size_t>(options.stop_remaining_fraction * work->size());
+  std::vector<Eigen::Vector4d> candidates;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr remaining = work;
+  for (int iter = 0; iter < options.max_planes && remaining->size() > std::max<std::size_t>(stop_below, 3); ++iter) {
+    pcl::ModelCoefficients coeffs;
+    pcl::PointIndices inliers;
+    seg.setInputCloud(remaining);
+    seg.segment(inliers, coeffs);
+    if (inliers.indices.size() < static_cast<std::size_t>(min_inliers_work) || coeffs.values.size() != 4) break;
+    Eigen::Vector4d plane(coeffs.values[0], coeffs.values[1], coeffs.values[2], coeffs.values[3]);
+    const double norm = plane.head<3>().norm();
+    if (norm < 1e-9) break;
+    plane /= norm;
+    if (plane.head<3>().dot(up) < 0) plane = -plane;
+    if (plane.head<3>().dot(up) >= options.min_up_alignment) candidates.push_back(plane);
+    // Remove this plane's inliers and look for the next one.
+    pcl::PointCloud<pcl::PointXYZ>::Ptr next(new pcl::PointCloud<pcl::PointXYZ>);
+    std::vector<char> is_inlier(remaining->size(), 0);
+    for (int i : inliers.indices) is_inlier[i] = 1;
+    next->reserve(remaining->size() - inliers.indices.size());
+    for (std::size_t i = 0; i < remaining->size(); ++i)
+      if (!is_inlier[i]) next->push_back((*remaining)[i]);
+    remaining = next;
+  }
+  result.candidates = static_cast<int>(candidates.size());
+  if (candidates.empty()) return result;
+
+  // Choose: the highest along up (paper) = smallest d since n . p + d = 0 and n . up > 0 gives
+  // height n . p = -d; or nearest to the scan origin (authors) = smallest |d|.
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < candidates.size(); ++i) {
+    const bool better = options.choice == PlaneOptions::Choice::kHighestAlongUp
+                            ? -candidates[i][3] > -candidates[best][3]
+                            : std::abs(candidates[i][3]) < std::abs(candidates[best][3]);
+    if (better) best = i;
+  }
+  result.coefficients = candidates[best];
+  result.found = true;
+  const Eigen::Vector3f n = result.coefficients.head<3>().cast<float>();
+  const float d = static_cast<float>(result.coefficients[3]);
+  const float thr = static_cast<float>(options.distance_threshold);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (std::abs(n.dot(points[i]) + d) <= thr) result.inliers.push_back(static_cast<std::uint32_t>(i));
+  if (result.inliers.size() < static_cast<std::size_t>(options.min_inliers)) {
+    result.found = false;
+    result.inliers.clear();
+  }
+  return result;
+}
+
+}  // namespace ironkit

@@ -1,0 +1,122 @@
+#include "perception/region.h"
+
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "core/check.h"
+
+namespace ironkit {
+
+void RegionOptions::Check() const {
+  IRONKIT_CHECK_OPTION(dilation_size_px >= 1, "region.dilation_size_px", dilation_size_px, ">= 1");
+  IRONKIT_CHECK_OPTION(erosion_size_px >= 1, "region.erosion_size_px", erosion_size_px, ">= 1");
+  IRONKIT_CHECK_OPTION(lower_threshold < upper_threshold, "region.lower_threshold", lower_threshold,
+                       "< region.upper_threshold");
+  IRONKIT_CHECK_OPTION(min_blob_area_m2 >= 0, "region.min_blob_area_m2", min_blob_area_m2, ">= 0");
+}
+
+cv::Mat InnerMask(const cv::Mat& mask, const RegionOptions& options) {
+  const auto disc = [](int size) {
+    return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(size, size));
+  };
+  // Pad so the erosion treats outside the image as background and dilation does not clip.
+  const int pad = std::max(options.dilation_size_px, options.erosion_size_px) + 1;
+  cv::Mat padded;
+  cv::copyMakeBorder(mask, padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::Mat dilated, eroded;
+  cv::dilate(padded, dilated, disc(options.dilation_size_px));
+  cv::erode(dilated, eroded, disc(options.erosion_size_px), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
+            cv::Scalar(0));
+  return eroded(cv::Rect(pad, pad, mask.cols, mask.rows)).clone();
+}
+
+cv::Mat NormalizeOverMask(const cv::Mat& values, const cv::Mat& inner_mask, const RegionOptions& options) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cv::Mat out(values.size(), CV_32F, cv::Scalar(nan));
+  float lo = std::numeric_limits<float>::max(), hi = -lo;
+  for (int r = 0; r < values.rows; ++r)
+    for (int c = 0; c < values.cols; ++c) {
+      const float v = values.at<float>(r, c);
+      if (!inner_mask.at<std::uint8_t>(r, c) || !std::isfinite(v)) continue;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  if (lo > hi) return out;
+  const bool minmax = options.normalization == RegionOptions::Normalization::kMinMax;
+  const float span = hi - lo;
+  for (int r = 0; r < values.rows; ++r)
+    for (int c = 0; c < values.cols; ++c) {
+      const float v = values.at<float>(r, c);
+      if (!inner_mask.at<std::uint8_t>(r, c) || !std::isfinite(v)) continue;
+      out.at<float>(r, c) = !minmax ? v : (span > 0 ? (v - lo) / span : 1.0f);
+    }
+  return out;
+}
+
+cv::Mat ThresholdRegion(const cv::Mat& normalized, const cv::Mat& inner_mask, double lower, double upper,
+                        int min_blob_pixels, int* blobs) {
+  cv::Mat raw = cv::Mat::zeros(normalized.size(), CV_8U);
+  for (int r = 0; r < normalized.rows; ++r)
+    for (int c = 0; c < normalized.cols; ++c) {
+      const float v = normalized.at<float>(r, c);
+      if (inner_mask.at<std::uint8_t>(r, c) && std::isfinite(v) && v > lower && v < upper)
+        raw.at<std::uint8_t>(r, c) = 255;
+    }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(raw, labels, stats, centroids, 8, CV_32S);
+  cv::Mat region = cv::Mat::zeros(normalized.size(), CV_8U);
+  int kept = 0;
+  std::vector<char> keep(n, 0);
+  for (int i = 1; i < n; ++i)
+    if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_blob_pixels) {
+      keep[i] = 1;
+      ++kept;
+    }
+  for (int r = 0; r < region.rows; ++r)
+    for (int c = 0; c < region.cols; ++c)
+      if (keep[labels.at<int>(r, c)]) region.at<std::uint8_t>(r, c) = 255;
+  if (blobs) *blobs = kept;
+  return region;
+}
+
+cv::Mat LargestBlobFilled(const cv::Mat& binary) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(binary.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::Mat out = cv::Mat::zeros(binary.size(), CV_8U);
+  if (contours.empty()) return out;
+  std::size_t best = 0;
+  double best_area = -1;
+  for (std::size_t i = 0; i < contours.size(); ++i) {
+    // Area by pixel count of the filled contour (contourArea is 0 for 1-pixel-wide blobs).
+    const double a = cv::contourArea(contours[i]) + static_cast<double>(contours[i].size());
+    if (a > best_area) {
+      best_area = a;
+      best = i;
+    }
+  }
+  cv::drawContours(out, contours, static_cast<int>(best), cv::Scalar(255), cv::FILLED);
+  return out;
+}
+
+Region ExtractWrinkleRegion(const cv::Mat& values, const cv::Mat& mask, double pixel_size,
+                            const RegionOptions& options) {
+  options.Check();
+  Region out;
+  out.inner_mask = InnerMask(mask, options);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(out.inner_mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  if (!contours.empty()) {
+    out.contour = *std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
+      return cv::contourArea(a) < cv::contourArea(b);
+    });
+  }
+  out.normalized = NormalizeOverMask(values, out.inner_mask, options);
+  const int min_pixels = static_cast<int>(std::ceil(options.min_blob_area_m2 / (pixel_size * pixel_size)));
+  out.region = ThresholdRegion(out.normalized, out.inner_mask, options.lower_threshold,
+                               options.upper_threshold, std::max(1, min_pixels), &out.blobs);
+  out.largest_blob = LargestBlobFilled(out.region);
+  return out;
+}
+
+}  // namespace ironkit

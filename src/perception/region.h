@@ -1,0 +1,36 @@
+// From the descriptor image to the wrinkle region (paper II-A, eq. 6): closing of the mask
+// with a larger erosion, contour, normalisation, L_t < v < H_t, minimum blob area.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "perception/perception_options.h"
+
+namespace ironkit {
+
+struct Region {
+  cv::Mat inner_mask;        // CV_8U 0/255
+  std::vector<cv::Point> contour;  // largest external contour of inner_mask
+  cv::Mat normalized;        // CV_32F (NaN outside inner mask / where no value)
+  cv::Mat region;            // CV_8U 0/255: thresholded, specks removed, all blobs
+  cv::Mat largest_blob;      // CV_8U 0/255: the largest blob, holes filled (path source)
+  int blobs = 0;
+};
+
+cv::Mat InnerMask(const cv::Mat& mask, const RegionOptions& options);
+
+// Normalised image over the inner mask (or raw values for kNone).
+cv::Mat NormalizeOverMask(const cv::Mat& values, const cv::Mat& inner_mask, const RegionOptions& options);
+
+// Pixels of inner_mask with L < v < H, blobs below the minimum area removed.
+cv::Mat ThresholdRegion(const cv::Mat& normalized, const cv::Mat& inner_mask, double lower, double upper,
+                        int min_blob_pixels, int* blobs = nullptr);
+
+Region ExtractWrinkleRegion(const cv::Mat& values, const cv::Mat& mask, double pixel_size,
+                            const RegionOptions& options);
+
+// Filled largest 8-connected blob of a binary image (empty image if none).
+cv::Mat LargestBlobFilled(const cv::Mat& binary);
+
+}  // namespace ironkit
