@@ -15,6 +15,11 @@ struct NormalOptions {
   // points, so (0,0,1000) makes normals point up, as the authors' code does.
   Vec3f viewpoint{0.f, 0.f, 1000.f};
   int threads = 0;  // 0 = all cores (see core/threads.h)
+  // Grid cells per radius of the fast path (0 = from the point density). Only speed
+  // depends on it, never the neighbourhoods or values.
+  int cells_per_radius = 0;
+  // @throws Error naming the field when radius is not finite and > 0, the viewpoint is not
+  // finite, or threads/cells_per_radius is negative.
   void Check() const;
 };
 
@@ -23,7 +28,9 @@ struct NormalsResult {
   std::vector<float> curvature;   // surface variation l0/(l0+l1+l2), NaN where undefined
 };
 
-// Fast exact implementation (the pipeline default): see normals.cc for the method.
+// Fast exact implementation (the pipeline default): the same ball as a kd-tree radius
+// search (perception/neighbors.h), moments summed in double about a local origin, PCA by
+// pcl::eigen33 in double. Deterministic for any thread count.
 NormalsResult EstimateNormals(const std::vector<Vec3f>& points, const NormalOptions& options);
 
 // The PCL way (pcl::NormalEstimationOMP + pcl::search::KdTree), kept for agreement tests

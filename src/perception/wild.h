@@ -14,16 +14,24 @@ struct WildOptions {
   // gets NaN. The authors' code started the sum at -Eigen::Infinity (= -1), giving
   // (1 + sum)/k; kept only as a named option for comparison.
   bool authors_plus_one_bias = false;
-  int threads = 0;
+  int threads = 0;  // 0 = all cores
+  int cells_per_radius = 0;  // fast path grid (0 = from the density); speed only
+  // @throws Error naming the field when radius is not finite and > 0 or threads or
+  // cells_per_radius is negative.
   void Check() const;
 };
 
-// Fast exact implementation (pipeline default).
+// Fast exact implementation (pipeline default): per-cell sums of normals on the grid of
+// perception/neighbors.h, the same ball as the kd-tree. `neighbor_counts`, when given,
+// receives k per point (neighbours with a finite normal, the point included; 0 where the
+// value is NaN). @throws Error when sizes differ or options are invalid.
 std::vector<float> ComputeWild(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
-                               const WildOptions& options);
+                               const WildOptions& options,
+                               std::vector<int>* neighbor_counts = nullptr);
 
 // The PCL way: kd-tree radiusSearch per point, mean of n_i . n_j (reference for tests/bench).
 std::vector<float> ComputeWildPcl(const std::vector<Vec3f>& points,
-                                  const std::vector<Vec3f>& normals, const WildOptions& options);
+                                  const std::vector<Vec3f>& normals, const WildOptions& options,
+                                  std::vector<int>* neighbor_counts = nullptr);
 
 }  // namespace ironkit

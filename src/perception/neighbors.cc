@@ -1,0 +1,217 @@
+#include "perception/neighbors.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/check.h"
+#include "core/threads.h"
+
+namespace ironkit {
+namespace {
+
+// Whole cells are taken or skipped only when they clear the sphere by this relative margin
+// on r^2; float rounding of a squared distance is ~2.4e-7 relative, so any point closer to
+// the sphere than this is decided by the kd-tree's own float test.
+constexpr double kMargin = 1e-5;
+// Automatic cell size: aim at about this many points per occupied cell. Fewer points per
+// cell means fewer single-point tests at the sphere but more cells to classify; measured
+// on the dense 1M-point sheet and a KinectFusion-like scan with bench/neighbors_bench.cc.
+constexpr double kTargetPointsPerCell = 8.0;
+constexpr int kMaxCellsPerRadius = 16;
+// The (ix, iy) column table is dense: cap its size (the cell size grows when a cloud is
+// too wide for it; results stay exact, only slower).
+constexpr double kMaxColumns = 1 << 24;
+
+int AutoCellsPerRadius(const std::vector<Vec3f>& points, double radius,
+                       const Eigen::Vector3d& origin) {
+  // Mean points per occupied cell of size r, from a sample of at most ~65k points.
+  const std::size_t n = points.size();
+  const std::size_t stride = std::max<std::size_t>(1, n / 65536);
+  std::vector<std::uint64_t> keys;
+  keys.reserve(n / stride + 1);
+  for (std::size_t i = 0; i < n; i += stride) {
+    const Eigen::Vector3d rel = (points[i].cast<double>() - origin) / radius;
+    const auto ix = static_cast<std::uint64_t>(std::min(rel.x(), 2097151.0));
+    const auto iy = static_cast<std::uint64_t>(std::min(rel.y(), 2097151.0));
+    const auto iz = static_cast<std::uint64_t>(std::min(rel.z(), 2097151.0));
+    keys.push_back((ix << 42) | (iy << 21) | iz);
+  }
+  std::sort(keys.begin(), keys.end());
+  const auto occupied = static_cast<double>(std::unique(keys.begin(), keys.end()) - keys.begin());
+  const double per_r_cell = static_cast<double>(n) / occupied;
+  // Points lie on surfaces: points per cell scale with the square of the cell size.
+  const int s = static_cast<int>(std::lround(std::sqrt(per_r_cell / kTargetPointsPerCell)));
+  return std::clamp(s, 1, kMaxCellsPerRadius);
+}
+
+}  // namespace
+
+BallGrid::BallGrid(const std::vector<Vec3f>& points, double radius, int cells_per_radius) {
+  IRONKIT_CHECK(std::isfinite(radius) && radius > 0.0, "BallGrid radius = ", radius,
+                " is invalid: must be finite and > 0");
+  IRONKIT_CHECK(cells_per_radius >= 0, "BallGrid cells_per_radius = ", cells_per_radius,
+                " is invalid: must be >= 0 (0 = automatic)");
+  radius_ = radius;
+  radius_sq_ = static_cast<float>(radius * radius);
+  inside_take_ = static_cast<double>(radius_sq_) * (1.0 - kMargin);
+  inside_skip_ = static_cast<double>(radius_sq_) * (1.0 + kMargin);
+  const std::size_t n = points.size();
+  IRONKIT_CHECK(n < std::numeric_limits<std::uint32_t>::max(), "BallGrid: ", n,
+                " points is too many (max 2^32 - 1)");
+  if (n == 0) {
+    column_begin_.assign(1, 0);
+    return;
+  }
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const Vec3f& p : points) {
+    IRONKIT_CHECK(p.allFinite(), "BallGrid: point (", p.x(), ", ", p.y(), ", ", p.z(),
+                  ") is not finite");
+    lo = lo.cwiseMin(p.cast<double>());
+    hi = hi.cwiseMax(p.cast<double>());
+  }
+  origin_ = lo;
+  const int s = cells_per_radius > 0 ? cells_per_radius : AutoCellsPerRadius(points, radius, lo);
+  const Eigen::Vector3d extent = (hi - lo).cwiseMax(Eigen::Vector3d::Constant(1e-9));
+  cell_size_ = radius / s;
+  // Keep the column table and the index ranges bounded.
+  cell_size_ = std::max(cell_size_, std::sqrt(extent.x() * extent.y() / kMaxColumns));
+  cell_size_ = std::max(cell_size_, extent.maxCoeff() / (1 << 30));
+  nx_ = static_cast<int>(extent.x() / cell_size_) + 1;
+  ny_ = static_cast<int>(extent.y() / cell_size_) + 1;
+  nz_ = static_cast<int>(extent.z() / cell_size_) + 1;
+
+  // Cell indices, then a stable two-pass counting sort by (column, iz).
+  std::vector<std::int32_t> iz(n);
+  std::vector<std::uint32_t> column(n);
+  const auto index_of = [&](double v, double o, int count) {
+    const double f = std::floor((v - o) / cell_size_);
+    return static_cast<int>(std::clamp(f, 0.0, static_cast<double>(count - 1)));
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const int ix = index_of(points[i].x(), origin_.x(), nx_);
+    const int iy = index_of(points[i].y(), origin_.y(), ny_);
+    iz[i] = index_of(points[i].z(), origin_.z(), nz_);
+    column[i] = static_cast<std::uint32_t>(ix) * static_cast<std::uint32_t>(ny_) +
+                static_cast<std::uint32_t>(iy);
+  }
+  std::vector<std::uint32_t> by_z(n);
+  {
+    std::vector<std::uint32_t> start(static_cast<std::size_t>(nz_) + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++start[iz[i] + 1];
+    for (int k = 0; k < nz_; ++k) start[k + 1] += start[k];
+    for (std::size_t i = 0; i < n; ++i) by_z[start[iz[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  const std::size_t columns = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
+  order_.resize(n);
+  {
+    std::vector<std::uint32_t> start(columns + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++start[column[i] + 1];
+    for (std::size_t k = 0; k < columns; ++k) start[k + 1] += start[k];
+    for (std::uint32_t i : by_z) order_[start[column[i]]++] = i;
+  }
+  x_.resize(n);
+  y_.resize(n);
+  z_.resize(n);
+  cell_of_.resize(n);
+  column_begin_.assign(columns + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = order_[k];
+    x_[k] = points[i].x();
+    y_[k] = points[i].y();
+    z_[k] = points[i].z();
+    const bool new_cell =
+        k == 0 || column[i] != column[order_[k - 1]] || iz[i] != iz[order_[k - 1]];
+    if (new_cell) {
+      Cell c;
+      c.begin = static_cast<std::uint32_t>(k);
+      c.iz = iz[i];
+      c.lo = c.hi = points[i];
+      cells_.push_back(c);
+      cell_ix_.push_back(static_cast<std::int32_t>(column[i] / static_cast<std::uint32_t>(ny_)));
+      cell_iy_.push_back(static_cast<std::int32_t>(column[i] % static_cast<std::uint32_t>(ny_)));
+      ++column_begin_[column[i] + 1];
+    }
+    Cell& c = cells_.back();
+    c.end = static_cast<std::uint32_t>(k + 1);
+    c.lo = c.lo.cwiseMin(points[i]);
+    c.hi = c.hi.cwiseMax(points[i]);
+    cell_of_[k] = static_cast<std::uint32_t>(cells_.size() - 1);
+  }
+  for (std::size_t k = 0; k < columns; ++k) column_begin_[k + 1] += column_begin_[k];
+}
+
+void BallGrid::Candidates(std::size_t q, std::vector<std::uint32_t>* full,
+                          std::vector<std::uint32_t>* band) const {
+  full->clear();
+  band->clear();
+  const Cell& cq = cells_[q];
+  // Index range of every ball of q's points, widened so rounding never drops a cell.
+  const double reach = radius_ * (1.0 + 1e-4);
+  const auto range = [&](float lo, float hi, double o, int count, int* first, int* last) {
+    *first = static_cast<int>(std::clamp(std::floor((lo - reach - o) / cell_size_), 0.0,
+                                         static_cast<double>(count - 1)));
+    *last = static_cast<int>(std::clamp(std::floor((hi + reach - o) / cell_size_), 0.0,
+                                        static_cast<double>(count - 1)));
+  };
+  int x0, x1, y0, y1, z0, z1;
+  range(cq.lo.x(), cq.hi.x(), origin_.x(), nx_, &x0, &x1);
+  range(cq.lo.y(), cq.hi.y(), origin_.y(), ny_, &y0, &y1);
+  range(cq.lo.z(), cq.hi.z(), origin_.z(), nz_, &z0, &z1);
+  for (int ix = x0; ix <= x1; ++ix) {
+    for (int iy = y0; iy <= y1; ++iy) {
+      const std::size_t col = static_cast<std::size_t>(ix) * ny_ + iy;
+      std::uint32_t c = column_begin_[col];
+      const std::uint32_t c_end = column_begin_[col + 1];
+      if (c_end - c > 8) {  // tall column (a wall): jump to z0
+        c = static_cast<std::uint32_t>(
+            std::lower_bound(cells_.begin() + c, cells_.begin() + c_end, z0,
+                             [](const Cell& cell, int z) { return cell.iz < z; }) -
+            cells_.begin());
+      }
+      for (; c < c_end && cells_[c].iz <= z1; ++c) {
+        const Cell& cc = cells_[c];
+        if (cc.iz < z0) continue;
+        double gap2 = 0.0, far2 = 0.0;
+        for (int a = 0; a < 3; ++a) {
+          const double g1 = static_cast<double>(cc.lo[a]) - cq.hi[a];
+          const double g2 = static_cast<double>(cq.lo[a]) - cc.hi[a];
+          const double gap = std::max(0.0, std::max(g1, g2));
+          const double far = std::max(static_cast<double>(cc.hi[a]) - cq.lo[a],
+                                      static_cast<double>(cq.hi[a]) - cc.lo[a]);
+          gap2 += gap * gap;
+          far2 += far * far;
+        }
+        if (gap2 > inside_skip_) continue;
+        (far2 < inside_take_ ? full : band)->push_back(c);
+      }
+    }
+  }
+}
+
+void BallGrid::BallOf(std::uint32_t i, std::vector<std::uint32_t>* out) const {
+  out->clear();
+  std::vector<std::uint32_t> full, band;
+  Candidates(cell_of_[i], &full, &band);
+  for (const auto* list : {&full, &band}) {
+    for (std::uint32_t c : *list) {
+      for (std::uint32_t j = cells_[c].begin; j < cells_[c].end; ++j) {
+        if (InBall(x_[i], y_[i], z_[i], j)) out->push_back(j);
+      }
+    }
+  }
+}
+
+void ParallelForCells(const BallGrid& grid, int threads, void (*body)(void*, int, std::size_t),
+                      void* context) {
+  const auto cells = static_cast<std::int64_t>(grid.num_cells());
+  const int t = ResolveThreads(threads);
+  // Small chunks: cell costs vary a lot (dense folds vs sparse floor).
+#pragma omp parallel for schedule(dynamic, 16) num_threads(t)
+  for (std::int64_t q = 0; q < cells; ++q) body(context, omp_get_thread_num(), static_cast<std::size_t>(q));
+}
+
+}  // namespace ironkit
