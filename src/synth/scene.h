@@ -117,7 +117,7 @@ struct HeadModel {
   double tilt_offset = 0.0325;                    // m, pan joint -> tilt joint (teo-right-arm.md)
   Vec3d camera_offset = Vec3d(0.06, 0.0, 0.09);   // m, tilt joint -> optical centre (assumed)
   double pan0_deg = -45.0;   // reference pose (sweep centre, scan frame); robot looks right
-  double tilt0_deg = 42.0;   // looking down at the board
+  double tilt0_deg = 45.0;   // looking down at the board (up in scan ~ (0,-1,-1)/sqrt 2)
   // Camera (optical) frame in the robot frame at the given head angles.
   Eigen::Isometry3d RobotFromCamera(double pan_deg, double tilt_deg) const;
 };
@@ -246,15 +246,18 @@ struct ScannerOptions {
   double grazing_full_deg = 82.0;
   double random_dropout = 0.01;  // probability of a missing pixel anywhere
   // TSDF fusion, restricted to a box around the board (board frame, m).
-  double voxel = 0.0022;        // m; ~100k vertices for a board-top scene
+  double voxel = 0.0025;        // m; ~100k vertices for a board-top scene
   double truncation_voxels = 4; // truncation distance in voxels
   double margin_xy = 0.08;      // m, box beyond the board outline
   double box_z_min = -0.30;     // m, below the top (drooping edges)
   double box_z_max = 0.10;      // m, above the top
   LabelOptions labels;
   std::uint64_t seed = 0;       // noise seed (combined with the scene seed)
+  int threads = 0;              // 0 = ironkit::DefaultThreads(); results do not depend on it
   void Check() const;
 };
+// The scanner settings a preset uses (e.g. "hard": noise_scale 2, more dropout).
+ScannerOptions PresetScannerOptions(const std::string& preset);
 
 // One simulated depth frame (metres along the optical axis, 0 = missing) and, for tests, the
 // noise-free depth and the incidence angle per pixel.
