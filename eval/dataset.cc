@@ -1,0 +1,290 @@
+#include "eval/dataset.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/check.h"
+#include "io/image_io.h"
+#include "perception/grid.h"
+#include "perception/options_json.h"
+#include "perception/result_json.h"
+
+namespace ironkit::eval {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+bool IsScanFile(const fs::path& p) {
+  const std::string ext = Lower(p.extension().string());
+  return ext == ".ply" || ext == ".pcd";
+}
+
+Eigen::Vector3d ParseUp(const json& j, const std::string& file) {
+  if (j.is_array() && j.size() == 3) {
+    Eigen::Vector3d up(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+    if (up.norm() > 0) return up.normalized();
+  } else if (j.is_string()) {
+    std::string s = Lower(j.get<std::string>());
+    double sign = 1.0;
+    if (!s.empty() && (s[0] == '+' || s[0] == '-')) {
+      sign = s[0] == '-' ? -1.0 : 1.0;
+      s = s.substr(1);
+    }
+    if (s == "x") return sign * Eigen::Vector3d::UnitX();
+    if (s == "y") return sign * Eigen::Vector3d::UnitY();
+    if (s == "z") return sign * Eigen::Vector3d::UnitZ();
+  }
+  throw FileError(file, "\"up\" must be [x,y,z] (non-zero) or one of \"+x\",\"-y\",\"z\"..., got " +
+                            j.dump());
+}
+
+json ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "cannot open");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw FileError(path, std::string("malformed JSON: ") + e.what());
+  }
+}
+
+}  // namespace
+
+Dataset ReadDataset(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw FileError(path, "no such file or folder");
+  Dataset ds;
+  if (fs::is_directory(path, ec)) {
+    ds.root = path;
+    for (const auto& entry : fs::directory_iterator(path, ec)) {
+      if (entry.is_regular_file() && IsScanFile(entry.path())) {
+        DatasetScan s;
+        s.name = entry.path().stem().string();
+        s.path = entry.path().string();
+        ds.scans.push_back(s);
+      }
+    }
+    if (ec) throw FileError(path, "cannot list folder: " + ec.message());
+  } else {
+    if (!IsScanFile(path)) throw FileError(path, "not a folder and not a .ply/.pcd scan");
+    ds.root = fs::path(path).parent_path().string();
+    DatasetScan s;
+    s.name = fs::path(path).stem().string();
+    s.path = path;
+    ds.scans.push_back(s);
+  }
+  if (ds.scans.empty()) throw FileError(path, "no *.ply or *.pcd scans in this folder");
+  std::sort(ds.scans.begin(), ds.scans.end(),
+            [](const DatasetScan& a, const DatasetScan& b) { return a.path < b.path; });
+  ds.name = fs::path(ds.root.empty() ? "." : ds.root).lexically_normal().filename().string();
+  if (ds.name.empty()) ds.name = fs::absolute(ds.root).lexically_normal().parent_path().filename().string();
+
+  const std::string manifest = (fs::path(ds.root.empty() ? "." : ds.root) / "dataset.json").string();
+  if (!fs::exists(manifest, ec)) return ds;
+  ds.has_manifest = true;
+  json j = ReadJsonFile(manifest);
+  if (!j.is_object()) throw FileError(manifest, "top level must be a JSON object");
+  try {
+    if (j.contains("up")) ds.up = ParseUp(j["up"], manifest);
+    else if (j.contains("up_axis")) ds.up = ParseUp(j["up_axis"], manifest);
+    if (j.contains("robot_from_scan"))
+      ds.robot_from_scan = IsometryFromJson(j["robot_from_scan"]);
+    if (j.contains("label_field")) ds.label_field = j["label_field"].get<std::string>();
+    if (j.contains("scans")) {
+      const json& scans = j["scans"];
+      auto match = [&](const std::string& key, const json& meta) {
+        for (DatasetScan& s : ds.scans) {
+          const fs::path p(s.path);
+          if (key != p.filename().string() && key != s.name) continue;
+          s.metadata_json = meta.dump();
+          if (!meta.is_object()) continue;
+          if (meta.contains("up")) s.up = ParseUp(meta["up"], manifest);
+          else if (meta.contains("up_axis")) s.up = ParseUp(meta["up_axis"], manifest);
+          if (meta.contains("robot_from_scan"))
+            s.robot_from_scan = IsometryFromJson(meta["robot_from_scan"]);
+        }
+      };
+      if (scans.is_array()) {
+        for (const json& meta : scans) {
+          if (!meta.is_object()) continue;
+          if (meta.contains("file")) match(fs::path(meta["file"].get<std::string>()).filename().string(), meta);
+          else if (meta.contains("name")) match(meta["name"].get<std::string>(), meta);
+        }
+      } else if (scans.is_object()) {
+        for (auto it = scans.begin(); it != scans.end(); ++it) match(it.key(), it.value());
+      }
+      j.erase("scans");
+    }
+  } catch (const json::exception& e) {
+    throw FileError(manifest, std::string("unexpected value: ") + e.what());
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(manifest, e.what());
+  }
+  ds.manifest_json = j.dump();
+  return ds;
+}
+
+void LabelOptions::Check() const {
+  IRONKIT_CHECK_OPTION(!field.empty(), "LabelOptions.field", "\"\"", "a property name");
+  IRONKIT_CHECK_OPTION(png_max_height > png_min_height, "LabelOptions.png_max_height",
+                       png_max_height, "> png_min_height");
+}
+
+const char* ToString(LabelStatus status) {
+  switch (status) {
+    case LabelStatus::kOk: return "ok";
+    case LabelStatus::kNoLabels: return "no_labels";
+    case LabelStatus::kWrongLength: return "labels_wrong_length";
+    case LabelStatus::kUnreadable: return "labels_unreadable";
+  }
+  return "?";
+}
+
+std::size_t Labels::count() const {
+  return static_cast<std::size_t>(std::count_if(per_vertex.begin(), per_vertex.end(),
+                                                [](std::uint8_t v) { return v != 0; }));
+}
+
+std::vector<std::int64_t> ReadLabelsText(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "cannot open");
+  std::vector<std::int64_t> values;
+  std::string line;
+  std::size_t line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream ls(line);
+    std::string token;
+    while (ls >> token) {
+      std::size_t used = 0;
+      std::int64_t v = 0;
+      try {
+        v = std::stoll(token, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != token.size())
+        throw FileError(path, "line " + std::to_string(line_no) + ": '" + token +
+                                  "' is not an integer label");
+      values.push_back(v);
+    }
+  }
+  return values;
+}
+
+namespace {
+
+ImageGrid ReadGridJson(const std::string& path) {
+  json j = ReadJsonFile(path);
+  try {
+    return GridFromJson(j.contains("grid") ? j["grid"] : j);
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
+
+Labels FromMask(const Scan& scan, const std::string& png, const std::string& grid_json,
+                const LabelOptions& options) {
+  Labels labels;
+  labels.source = "png:" + fs::path(png).filename().string();
+  ImageGrid grid;
+  cv::Mat mask;
+  try {
+    if (!fs::exists(grid_json)) throw FileError(grid_json, "missing: a label mask needs the grid "
+                                                           "recorded by `ironkit perceive`");
+    grid = ReadGridJson(grid_json);
+    mask = ReadImage(png, /*color=*/false);
+  } catch (const Error& e) {
+    labels.status = LabelStatus::kUnreadable;
+    labels.message = e.what();
+    return labels;
+  }
+  if (mask.cols != grid.cols || mask.rows != grid.rows) {
+    labels.status = LabelStatus::kWrongLength;
+    labels.message = png + ": mask is " + std::to_string(mask.cols) + "x" +
+                     std::to_string(mask.rows) + " px but the grid in " + grid_json + " is " +
+                     std::to_string(grid.cols) + "x" + std::to_string(grid.rows);
+    return labels;
+  }
+  labels.per_vertex.assign(scan.input_vertex_count, 0);
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const Eigen::Vector3d p_board = grid.board_from_scan * scan.points[i].cast<double>();
+    if (p_board.z() < options.png_min_height || p_board.z() > options.png_max_height) continue;
+    const Eigen::Vector2i px = grid.PixelOf(p_board.x(), p_board.y());
+    if (!grid.Contains(px.x(), px.y())) continue;
+    if (mask.at<std::uint8_t>(px.y(), px.x()) != 0) labels.per_vertex[scan.input_index[i]] = 1;
+  }
+  labels.status = LabelStatus::kOk;
+  return labels;
+}
+
+}  // namespace
+
+Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions& options) {
+  options.Check();
+  const fs::path dir = fs::path(entry.path).parent_path();
+  const std::string txt = (dir / (entry.name + ".labels.txt")).string();
+  const std::string png = (dir / (entry.name + ".labels.png")).string();
+  const std::string grid = (dir / (entry.name + ".result.json")).string();
+  std::error_code ec;
+  Labels labels;
+  if (fs::exists(txt, ec)) {
+    labels.source = "file:" + fs::path(txt).filename().string();
+    std::vector<std::int64_t> values;
+    try {
+      values = ReadLabelsText(txt);
+    } catch (const Error& e) {
+      labels.status = LabelStatus::kUnreadable;
+      labels.message = e.what();
+      return labels;
+    }
+    if (values.size() != scan.input_vertex_count) {
+      labels.status = LabelStatus::kWrongLength;
+      labels.message = txt + ": " + std::to_string(values.size()) + " labels but the scan has " +
+                       std::to_string(scan.input_vertex_count) + " vertices";
+      return labels;
+    }
+    labels.per_vertex.resize(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) labels.per_vertex[i] = values[i] != 0;
+    labels.status = LabelStatus::kOk;
+    return labels;
+  }
+  if (fs::exists(png, ec)) return FromMask(scan, png, grid, options);
+  if (const std::vector<double>* prop = scan.property(options.field)) {
+    labels.source = "property:" + options.field;
+    if (prop->size() != scan.input_vertex_count) {
+      labels.status = LabelStatus::kWrongLength;
+      labels.message = entry.path + ": property '" + options.field + "' has " +
+                       std::to_string(prop->size()) + " values for " +
+                       std::to_string(scan.input_vertex_count) + " vertices";
+      return labels;
+    }
+    labels.per_vertex.resize(prop->size());
+    for (std::size_t i = 0; i < prop->size(); ++i)
+      labels.per_vertex[i] = std::isfinite((*prop)[i]) && (*prop)[i] != 0.0;
+    labels.status = LabelStatus::kOk;
+    return labels;
+  }
+  labels.status = LabelStatus::kNoLabels;
+  labels.message = entry.path + ": no labels (no vertex property '" + options.field + "', no " +
+                   fs::path(txt).filename().string() + ", no " +
+                   fs::path(png).filename().string() + ")";
+  return labels;
+}
+
+}  // namespace ironkit::eval

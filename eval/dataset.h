@@ -1,0 +1,77 @@
+// Datasets for `ironkit eval` (format documented in datasets/README.md): a folder of scans
+// (*.ply, *.pcd), ground truth per input vertex from a vertex property, a sidecar
+// NAME.labels.txt, or a PNG mask drawn over perceive's top-view image (grid in
+// NAME.result.json); an optional dataset.json with per-scan metadata and dataset options.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scan.h"
+
+namespace ironkit::eval {
+
+struct DatasetScan {
+  std::string name;  // file stem ("shirt_01" for shirt_01.ply)
+  std::string path;  // full path of the scan file
+  std::string metadata_json = "{}";  // this scan's entry of dataset.json ("{}" if none)
+  // Per-scan overrides from that entry ("up_axis"/"up", "robot_from_scan").
+  std::optional<Eigen::Vector3d> up;
+  std::optional<Eigen::Isometry3d> robot_from_scan;
+};
+
+struct Dataset {
+  std::string root;  // the folder (or the file's folder when a single scan was given)
+  std::string name;  // folder name
+  std::vector<DatasetScan> scans;  // sorted by file name
+  bool has_manifest = false;       // dataset.json present
+  std::string manifest_json = "{}";  // dataset.json without its per-scan list
+  std::optional<Eigen::Vector3d> up;  // scan-frame up axis (dataset.json "up" / "up_axis")
+  std::optional<Eigen::Isometry3d> robot_from_scan;  // dataset.json "robot_from_scan"
+  std::optional<std::string> label_field;            // dataset.json "label_field"
+};
+
+// A folder of scans, or one scan file. dataset.json keys read: "up" or "up_axis" ([x,y,z] or
+// "+z", "-y", ...), "robot_from_scan" (4x4 row-major, nested or flat), "label_field",
+// "scans" (array of objects with "file" or "name", or an object keyed by file name/stem;
+// an entry's own "up_axis"/"robot_from_scan" override the dataset's for that scan).
+// @throws FileError: missing path, no *.ply/*.pcd inside, malformed dataset.json.
+Dataset ReadDataset(const std::string& path);
+
+struct LabelOptions {
+  std::string field = "label";  // vertex property holding the labels (any numeric type)
+  // PNG masks label the vertices projecting into a drawn pixel whose board-frame height is
+  // within [min, max]: the cloth and its wrinkles, not the floor seen under the board.
+  double png_min_height = -0.02;  // m
+  double png_max_height = 0.10;   // m; as PerceptionOptions::max_garment_height
+  void Check() const;
+};
+
+enum class LabelStatus {
+  kOk,
+  kNoLabels,      // no sidecar, no mask, no such vertex property
+  kWrongLength,   // sidecar/mask does not match the scan
+  kUnreadable,    // sidecar/mask/grid present but malformed
+};
+const char* ToString(LabelStatus status);  // "ok", "no_labels", "labels_wrong_length", ...
+
+struct Labels {
+  LabelStatus status = LabelStatus::kNoLabels;
+  std::string source;   // "property:label", "file:NAME.labels.txt", "png:NAME.labels.png"
+  std::string message;  // one line, naming the file and the problem, for non-ok statuses
+  std::vector<std::uint8_t> per_vertex;  // per INPUT vertex, 1 = wrinkle (empty unless ok)
+  std::size_t count() const;
+};
+
+// Order: NAME.labels.txt, then NAME.labels.png (+ NAME.result.json), then the vertex
+// property `options.field`. Never throws for a bad label file: that is a status.
+Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions& options);
+
+// Sidecar text: one integer per input vertex (whitespace separated, '#' comments allowed).
+// @throws FileError when unreadable or not integers.
+std::vector<std::int64_t> ReadLabelsText(const std::string& path);
+
+}  // namespace ironkit::eval

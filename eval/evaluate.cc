@@ -1,0 +1,228 @@
+#include "eval/evaluate.h"
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <thread>
+
+#include "core/check.h"
+#include "core/threads.h"
+#include "core/timer.h"
+#include "io/scan_io.h"
+#include "perception/pipeline.h"
+
+namespace ironkit::eval {
+
+void EvalOptions::Check() const {
+  IRONKIT_CHECK_OPTION(!descriptors.empty(), "EvalOptions.descriptors", "{}", "non-empty");
+  IRONKIT_CHECK_OPTION(jobs >= 1, "EvalOptions.jobs", jobs, ">= 1");
+  for (const auto& [name, t] : thresholds)
+    IRONKIT_CHECK_OPTION(t.lower < t.upper, "EvalOptions.thresholds[" + name + "].lower",
+                         t.lower, "< upper (" + std::to_string(t.upper) + ")");
+  labels.Check();
+  perception.Check();
+  for (const auto& [name, p] : perception_for) p.Check();
+}
+
+DescriptorEval ScoreResult(const Scan& scan, const PerceptionResult& result,
+                           const std::vector<std::uint8_t>& labels) {
+  DescriptorEval d;
+  d.status = ToString(result.status);
+  d.message = result.message;
+  d.scores = ScoreMasks(DetectedInputMask(scan, result), labels);
+  d.wrinkleness = result.wrinkleness;
+  d.garment_points = result.garment.size();
+  bool has_descriptor_stage = false;
+  double t = 0.0;
+  for (const auto& [stage, s] : result.timings_s) {
+    if (stage == "normals" || stage == "descriptor") {
+      t += s;
+      has_descriptor_stage = true;
+    }
+  }
+  if (has_descriptor_stage) d.descriptor_time_s = t;
+  for (const auto& [stage, s] : result.timings_s)
+    if (stage == "total") d.total_time_s = s;
+  return d;
+}
+
+PerceptionOptions OptionsFor(const std::string& descriptor, const Dataset& dataset,
+                             const DatasetScan* entry, const EvalOptions& options) {
+  auto base = options.perception_for.find(descriptor);
+  PerceptionOptions p = base != options.perception_for.end() ? base->second : options.perception;
+  p.detector = descriptor;
+  if (options.use_dataset_up) {
+    if (entry && entry->up) p.plane.up = *entry->up;
+    else if (dataset.up) p.plane.up = *dataset.up;
+  }
+  if (entry && entry->robot_from_scan) p.robot_from_scan = *entry->robot_from_scan;
+  else if (dataset.robot_from_scan) p.robot_from_scan = *dataset.robot_from_scan;
+  auto it = options.thresholds.find(descriptor);
+  if (it != options.thresholds.end()) {
+    p.region.lower_threshold = it->second.lower;
+    p.region.upper_threshold = it->second.upper;
+  }
+  return p;
+}
+
+ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const EvalOptions& options,
+                      int threads_per_run) {
+  ScanEval out;
+  out.entry = entry;
+  Scan scan;
+  try {
+    scan = ReadScan(entry.path);
+  } catch (const Error& e) {
+    out.status = "unreadable";
+    out.message = e.what();
+    return out;
+  }
+  out.points = scan.input_vertex_count;
+  LabelOptions label_options = options.labels;
+  if (options.use_dataset_label_field && dataset.label_field) label_options.field = *dataset.label_field;
+  const Labels labels = LoadLabels(scan, entry, label_options);
+  out.label_source = labels.source;
+  if (labels.status != LabelStatus::kOk) {
+    out.status = ToString(labels.status);
+    out.message = labels.message;
+    for (const std::string& d : options.descriptors) out.descriptors[d].status = out.status;
+    return out;
+  }
+  out.evaluated = true;
+  out.labelled_points = labels.count();
+  std::optional<std::vector<std::uint8_t>> garment_truth;
+  if (const std::vector<double>* g = scan.property("garment")) {
+    if (g->size() == scan.input_vertex_count) {
+      garment_truth.emplace(g->size());
+      for (std::size_t i = 0; i < g->size(); ++i) (*garment_truth)[i] = (*g)[i] != 0.0;
+    }
+  }
+  int no_scene = 0;  // descriptors whose run found no plane / no garment
+  std::string no_scene_status, no_scene_message;
+  for (std::size_t k = 0; k < options.descriptors.size(); ++k) {
+    const std::string& name = options.descriptors[k];
+    PerceptionOptions p = OptionsFor(name, dataset, &entry, options);
+    p.threads = threads_per_run;
+    DescriptorEval d;
+    d.thresholds = {p.region.lower_threshold, p.region.upper_threshold};
+    try {
+      Timer timer;
+      const PerceptionResult result = RunPerception(scan, p);
+      const double wall = timer.Seconds();
+      d = ScoreResult(scan, result, labels.per_vertex);
+      d.thresholds = {p.region.lower_threshold, p.region.upper_threshold};
+      if (!d.total_time_s) d.total_time_s = wall;
+      if (!options.sweep_grid.empty())
+        d.sweep = SweepScan(scan, result, labels.per_vertex, options.sweep_grid, p.region);
+      if (k == 0) {
+        out.garment_points = result.garment.size();
+        if (garment_truth)
+          out.segmentation_jsi = ScoreMasks(GarmentInputMask(scan, result), *garment_truth).jsi;
+      }
+      if (result.status == PerceptionStatus::kNoPlane ||
+          result.status == PerceptionStatus::kNoGarment) {
+        ++no_scene;
+        no_scene_status = d.status;
+        no_scene_message = result.message;
+      }
+      if (options.figures) {
+        static std::mutex figure_mutex;
+        std::lock_guard<std::mutex> lock(figure_mutex);
+        for (std::string& f : options.figures(entry, scan, name, result, labels))
+          out.figures.push_back(std::move(f));
+      }
+    } catch (const std::exception& e) {
+      d.status = "error";
+      d.message = e.what();
+      // Scored as "nothing detected" so that the mean is not flattered by failures.
+      d.scores = ScoreMasks(std::vector<std::uint8_t>(labels.per_vertex.size(), 0),
+                            labels.per_vertex);
+      if (!options.sweep_grid.empty()) d.sweep.assign(options.sweep_grid.size(), d.scores);
+    }
+    out.descriptors[name] = std::move(d);
+  }
+  if (no_scene == static_cast<int>(options.descriptors.size())) {
+    out.status = no_scene_status;
+    out.message = no_scene_message;
+  }
+  return out;
+}
+
+DatasetEval EvaluateDataset(const Dataset& dataset, const EvalOptions& options) {
+  options.Check();
+  DatasetEval out;
+  out.dataset = dataset;
+  out.descriptors = options.descriptors;
+  out.scans.resize(dataset.scans.size());
+  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(dataset.scans.size())));
+  const int threads_per_run = std::max(1, DefaultThreads() / jobs);
+  std::atomic<std::size_t> next{0};
+  std::size_t done = 0;
+  std::mutex done_mutex;
+  auto worker = [&] {
+    for (std::size_t i = next++; i < dataset.scans.size(); i = next++) {
+      out.scans[i] = EvaluateScan(dataset, dataset.scans[i], options, threads_per_run);
+      std::lock_guard<std::mutex> lock(done_mutex);
+      ++done;
+      if (options.on_scan_done) options.on_scan_done(done, dataset.scans.size(), out.scans[i]);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  out.summary = Summarize(out.scans, options.descriptors);
+  return out;
+}
+
+std::map<std::string, DescriptorSummary> Summarize(const std::vector<ScanEval>& scans,
+                                                   const std::vector<std::string>& descriptors) {
+  std::map<std::string, DescriptorSummary> summary;
+  for (const std::string& name : descriptors) {
+    DescriptorSummary s;
+    double jsi = 0, precision = 0, recall = 0, f1 = 0, dt = 0, tt = 0;
+    int n_precision = 0, n_recall = 0, n_f1 = 0, n_dt = 0, n_tt = 0;
+    for (const ScanEval& scan : scans) {
+      if (!scan.evaluated) continue;
+      auto it = scan.descriptors.find(name);
+      if (it == scan.descriptors.end()) continue;
+      const DescriptorEval& d = it->second;
+      ++s.scans;
+      if (d.scores.jsi) {
+        jsi += *d.scores.jsi;
+        ++s.scored_scans;
+      }
+      if (d.scores.precision) precision += *d.scores.precision, ++n_precision;
+      if (d.scores.recall) recall += *d.scores.recall, ++n_recall;
+      if (d.scores.f1) f1 += *d.scores.f1, ++n_f1;
+      if (d.descriptor_time_s) dt += *d.descriptor_time_s, ++n_dt;
+      if (d.total_time_s) tt += *d.total_time_s, ++n_tt;
+    }
+    if (s.scored_scans) s.mean_jsi = jsi / s.scored_scans;
+    if (n_precision) s.mean_precision = precision / n_precision;
+    if (n_recall) s.mean_recall = recall / n_recall;
+    if (n_f1) s.mean_f1 = f1 / n_f1;
+    if (n_dt) s.mean_descriptor_time_s = dt / n_dt;
+    if (n_tt) s.mean_total_time_s = tt / n_tt;
+    summary[name] = s;
+  }
+  return summary;
+}
+
+std::optional<double> SummaryValue(const std::map<std::string, DescriptorSummary>& summary,
+                                   const std::string& descriptor, const std::string& field) {
+  auto it = summary.find(descriptor);
+  if (it == summary.end()) return std::nullopt;
+  const DescriptorSummary& s = it->second;
+  if (field == "mean_jsi") return s.mean_jsi;
+  if (field == "mean_precision") return s.mean_precision;
+  if (field == "mean_recall") return s.mean_recall;
+  if (field == "mean_f1") return s.mean_f1;
+  if (field == "mean_descriptor_time_s") return s.mean_descriptor_time_s;
+  if (field == "mean_total_time_s") return s.mean_total_time_s;
+  if (field == "scans") return s.scans;
+  if (field == "scored_scans") return s.scored_scans;
+  return std::nullopt;
+}
+
+}  // namespace ironkit::eval

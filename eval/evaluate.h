@@ -1,0 +1,119 @@
+// Evaluation of detectors on a labelled dataset: one perception run per scan and descriptor,
+// scored against the labels over the input vertices (eval/metrics.h). Scans run in parallel
+// (`jobs` in flight, each scan read, run and dropped by one worker), so memory is bounded by
+// the scans in flight; only scores are kept.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scan.h"
+#include "eval/dataset.h"
+#include "eval/metrics.h"
+#include "eval/sweep.h"
+#include "perception/perception_options.h"
+#include "perception/perception_result.h"
+
+namespace ironkit::eval {
+
+struct DescriptorEval {
+  // "ok", "no_plane", "no_garment", "no_wrinkles" (the perception's status), "error"
+  // (the perception threw), or the scan's label status when it was not run.
+  std::string status = "not_run";
+  std::string message;
+  Scores scores;
+  double wrinkleness = 0.0;
+  std::optional<double> descriptor_time_s;  // normals + descriptor stages (paper's "time")
+  std::optional<double> total_time_s;       // whole RunPerception
+  ThresholdPair thresholds;                 // the region thresholds this run used
+  std::size_t garment_points = 0;
+  std::vector<Scores> sweep;  // per EvalOptions::sweep_grid pair, when a sweep was asked for
+};
+
+struct ScanEval {
+  DatasetScan entry;
+  // "ok"; "unreadable" (the reader failed); a LabelStatus ("no_labels",
+  // "labels_wrong_length", "labels_unreadable"); or "no_plane"/"no_garment" when every
+  // descriptor's perception reported it.
+  std::string status = "ok";
+  std::string message;
+  std::size_t points = 0;           // input vertices
+  std::size_t garment_points = 0;   // of the first descriptor run (segmentation is shared)
+  std::size_t labelled_points = 0;  // |B|
+  std::string label_source;
+  // JSI of the segmented garment against the `garment` vertex property, when present.
+  std::optional<double> segmentation_jsi;
+  std::map<std::string, DescriptorEval> descriptors;
+  std::vector<std::string> figures;  // files from EvalOptions::figures
+  bool evaluated = false;  // read and labelled, so the descriptors were run and scored
+};
+
+struct DescriptorSummary {
+  std::optional<double> mean_jsi, mean_precision, mean_recall, mean_f1;
+  std::optional<double> mean_descriptor_time_s, mean_total_time_s;
+  int scans = 0;         // scans with labels on which the descriptor was run
+  int scored_scans = 0;  // of those, with a JSI (A or B non-empty): the mean's count
+};
+
+struct DatasetEval {
+  Dataset dataset;
+  std::vector<std::string> descriptors;
+  std::vector<ScanEval> scans;  // dataset order
+  std::map<std::string, DescriptorSummary> summary;
+};
+
+struct EvalOptions {
+  std::vector<std::string> descriptors{"wild", "rsd"};
+  PerceptionOptions perception;  // base options; detector set per descriptor
+  // Per-descriptor base options (e.g. DefaultOptionsFor(d) + --config); falls back to
+  // `perception` for descriptors not listed.
+  std::map<std::string, PerceptionOptions> perception_for;
+  // Per-descriptor region thresholds (e.g. tuned on the tuning split); others keep
+  // perception.region's.
+  std::map<std::string, ThresholdPair> thresholds;
+  LabelOptions labels;
+  // Apply dataset.json's up axis (false when the user gave one); its robot transform is
+  // applied whenever present. Same for its label_field (false when the user gave one).
+  bool use_dataset_up = true;
+  bool use_dataset_label_field = true;
+  int jobs = 1;  // scans in flight; each run gets max(1, cores / jobs) threads
+  std::vector<ThresholdPair> sweep_grid;  // non-empty: score every pair per scan (tuning)
+  // Called after each scan (from the worker that finished it; calls are serialised).
+  std::function<void(std::size_t done, std::size_t total, const ScanEval&)> on_scan_done;
+  // Called per scan and descriptor while the scan is in memory; returns figure files to
+  // list in the report (serialised calls; the render module provides figure functions).
+  std::function<std::vector<std::string>(const DatasetScan&, const Scan&, const std::string&,
+                                         const PerceptionResult&, const Labels&)>
+      figures;
+  void Check() const;
+};
+
+// Scores one perception result against per-input-vertex labels (used by EvaluateDataset,
+// exposed for tests).
+DescriptorEval ScoreResult(const Scan& scan, const PerceptionResult& result,
+                           const std::vector<std::uint8_t>& labels);
+
+// The perception options one descriptor's run uses (entry: the scan's own dataset.json
+// overrides, or nullptr).
+PerceptionOptions OptionsFor(const std::string& descriptor, const Dataset& dataset,
+                             const DatasetScan* entry, const EvalOptions& options);
+
+// Evaluates one scan with every descriptor (reads it, labels it, runs, scores). Never
+// throws for a bad scan file or labels: those become statuses.
+ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const EvalOptions& options,
+                      int threads_per_run);
+
+// @throws Error on invalid options only.
+DatasetEval EvaluateDataset(const Dataset& dataset, const EvalOptions& options);
+
+std::map<std::string, DescriptorSummary> Summarize(const std::vector<ScanEval>& scans,
+                                                   const std::vector<std::string>& descriptors);
+
+// Looks up "DESC.FIELD" in a summary (for gates); none when missing or null.
+std::optional<double> SummaryValue(const std::map<std::string, DescriptorSummary>& summary,
+                                   const std::string& descriptor, const std::string& field);
+
+}  // namespace ironkit::eval

@@ -1,0 +1,40 @@
+// Scoring a detected wrinkle region against per-vertex ground truth (paper eq. 9, JSI).
+// Everything is counted over the INPUT vertices of the scan file: A = vertices whose pixel is
+// in the wrinkle region (all blobs), B = labelled vertices. Vertices dropped by the reader
+// (non-finite) or not on the garment are never in A; they are in B when labelled.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/scan.h"
+#include "perception/perception_result.h"
+
+namespace ironkit::eval {
+
+struct Scores {
+  std::size_t detected = 0;      // |A|
+  std::size_t labelled = 0;      // |B|
+  std::size_t intersection = 0;  // |A n B|
+  std::size_t union_size = 0;    // |A u B|
+  std::optional<double> jsi;        // |A n B| / |A u B|; none when A and B are both empty
+  std::optional<double> precision;  // |A n B| / |A|; none when A is empty
+  std::optional<double> recall;     // |A n B| / |B|; none when B is empty
+  std::optional<double> f1;         // 2PR/(P+R); none when P or R is none, 0 when P+R = 0
+};
+
+// Scores two per-input-vertex masks of equal length (nonzero = in the set).
+// @throws Error when the lengths differ.
+Scores ScoreMasks(const std::vector<std::uint8_t>& detected,
+                  const std::vector<std::uint8_t>& labelled);
+
+// Per input vertex: 1 when the vertex is a garment point whose pixel is in the wrinkle region
+// (PerceptionResult::garment_wrinkle), mapped through Scan::input_index.
+// @throws Error when the result does not belong to the scan (index out of range, sizes).
+std::vector<std::uint8_t> DetectedInputMask(const Scan& scan, const PerceptionResult& result);
+
+// Per input vertex: 1 for the result's garment points (for segmentation scores).
+std::vector<std::uint8_t> GarmentInputMask(const Scan& scan, const PerceptionResult& result);
+
+}  // namespace ironkit::eval
