@@ -113,9 +113,10 @@ BallGrid::BallGrid(const std::vector<Vec3f>& points, double radius, int cells_pe
     for (std::size_t k = 0; k < columns; ++k) start[k + 1] += start[k];
     for (std::uint32_t i : by_z) order_[start[column[i]]++] = i;
   }
-  x_.resize(n);
-  y_.resize(n);
-  z_.resize(n);
+  // 3 padding entries so 4-wide loads at the end of the last cell stay in bounds (masked).
+  x_.assign(n + 3, 0.f);
+  y_.assign(n + 3, 0.f);
+  z_.assign(n + 3, 0.f);
   cell_of_.resize(n);
   column_begin_.assign(columns + 1, 0);
   for (std::size_t k = 0; k < n; ++k) {

@@ -76,11 +76,65 @@ class NormalsKernel {
     a->yz += b.yz;
     a->zz += b.zz;
   }
-  void AddPoint(Agg* a, std::uint32_t j, std::uint32_t q) const {
-    const BallGrid::Cell& c = grid_.cell(q);
-    Accumulate(a, static_cast<double>(grid_.x()[j]) - c.lo.x(),
-               static_cast<double>(grid_.y()[j]) - c.lo.y(),
-               static_cast<double>(grid_.z()[j]) - c.lo.z());
+#if IRONKIT_BALL_SSE2
+  // Float partial sums of single points (relative to the query cell, |p - o| < r + cell
+  // size, at most ~64 points before a flush to the double sums).
+  struct Lanes {
+    __m128 n, x, y, z, xx, xy, xz, yy, yz, zz;
+  };
+#else
+  using Lanes = Moments;
+#endif
+  std::uint32_t AddPartial(Lanes* l, const BallGrid::Cell& c, float qx, float qy, float qz,
+                           std::uint32_t q) const {
+    const Eigen::Vector3f& o = grid_.cell(q).lo;  // the query cell's origin
+#if IRONKIT_BALL_SSE2
+    const __m128 vx = _mm_set1_ps(qx), vy = _mm_set1_ps(qy), vz = _mm_set1_ps(qz);
+    const __m128 ox = _mm_set1_ps(o.x()), oy = _mm_set1_ps(o.y()), oz = _mm_set1_ps(o.z());
+    const __m128 r2 = _mm_set1_ps(grid_.radius_sq());
+    const __m128 one = _mm_set1_ps(1.f);
+    for (std::uint32_t j = c.begin; j < c.end; j += 4) {
+      const __m128 in = BallMask4(grid_, j, c.end, vx, vy, vz, r2);
+      const __m128 px = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(grid_.x() + j), ox));
+      const __m128 py = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(grid_.y() + j), oy));
+      const __m128 pz = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(grid_.z() + j), oz));
+      l->n = _mm_add_ps(l->n, _mm_and_ps(in, one));
+      l->x = _mm_add_ps(l->x, px);
+      l->y = _mm_add_ps(l->y, py);
+      l->z = _mm_add_ps(l->z, pz);
+      l->xx = _mm_add_ps(l->xx, _mm_mul_ps(px, px));
+      l->xy = _mm_add_ps(l->xy, _mm_mul_ps(px, py));
+      l->xz = _mm_add_ps(l->xz, _mm_mul_ps(px, pz));
+      l->yy = _mm_add_ps(l->yy, _mm_mul_ps(py, py));
+      l->yz = _mm_add_ps(l->yz, _mm_mul_ps(py, pz));
+      l->zz = _mm_add_ps(l->zz, _mm_mul_ps(pz, pz));
+    }
+#else
+    for (std::uint32_t j = c.begin; j < c.end; ++j) {
+      if (!grid_.InBall(qx, qy, qz, j)) continue;
+      Accumulate(l, static_cast<double>(grid_.x()[j]) - o.x(),
+                 static_cast<double>(grid_.y()[j]) - o.y(),
+                 static_cast<double>(grid_.z()[j]) - o.z());
+    }
+#endif
+    return c.end - c.begin;
+  }
+  void Flush(Agg* a, Lanes* l) const {
+#if IRONKIT_BALL_SSE2
+    a->n += SumLanes(l->n);
+    a->x += SumLanes(l->x);
+    a->y += SumLanes(l->y);
+    a->z += SumLanes(l->z);
+    a->xx += SumLanes(l->xx);
+    a->xy += SumLanes(l->xy);
+    a->xz += SumLanes(l->xz);
+    a->yy += SumLanes(l->yy);
+    a->yz += SumLanes(l->yz);
+    a->zz += SumLanes(l->zz);
+#else
+    Add(a, *l);
+#endif
+    *l = Lanes{};
   }
   bool Wanted(std::uint32_t) const { return true; }
   void Finish(std::uint32_t i, const Agg& m) {

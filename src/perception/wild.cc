@@ -30,17 +30,21 @@ class WildKernel {
 
   WildKernel(const BallGrid& grid, const std::vector<Vec3f>& normals, const WildOptions& options,
              std::vector<float>* out, std::vector<int>* counts)
-      : options_(options), out_(out), counts_(counts), order_(grid.order()),
-        n_(grid.num_points()), cells_(grid.num_cells()) {
-    // Normals in grid order; a NaN normal becomes weight 0 and a zero vector.
+      : grid_(grid), options_(options), out_(out), counts_(counts), order_(grid.order()),
+        nx_(grid.num_points() + 3), ny_(grid.num_points() + 3), nz_(grid.num_points() + 3),
+        w_(grid.num_points() + 3), cells_(grid.num_cells()) {
+    // Normals in grid order (SoA); a NaN normal becomes weight 0 and a zero vector.
     for (std::size_t k = 0; k < grid.num_points(); ++k) {
       const Vec3f& n = normals[order_[k]];
       const bool ok = n.allFinite();
-      n_[k] = ok ? Eigen::Vector4f(n.x(), n.y(), n.z(), 1.f) : Eigen::Vector4f::Zero();
+      nx_[k] = ok ? n.x() : 0.f;
+      ny_[k] = ok ? n.y() : 0.f;
+      nz_[k] = ok ? n.z() : 0.f;
+      w_[k] = ok ? 1.f : 0.f;
     }
     ForEachCell(grid, options.threads, [&](int, std::size_t c) {
       NormalSum s;
-      for (std::uint32_t j = grid.cell(c).begin; j < grid.cell(c).end; ++j) AddPoint(&s, j, 0);
+      for (std::uint32_t j = grid.cell(c).begin; j < grid.cell(c).end; ++j) AddPoint(&s, j);
       cells_[c] = s;
     });
   }
@@ -53,28 +57,66 @@ class WildKernel {
     a->y += b.y;
     a->z += b.z;
   }
-  void AddPoint(Agg* a, std::uint32_t j, std::uint32_t) const {
-    const Eigen::Vector4f& n = n_[j];
-    a->x += n.x();
-    a->y += n.y();
-    a->z += n.z();
-    a->k += n.w();
+#if IRONKIT_BALL_SSE2
+  struct Lanes {
+    __m128 x, y, z, k;
+  };
+#else
+  using Lanes = NormalSum;
+#endif
+  std::uint32_t AddPartial(Lanes* l, const BallGrid::Cell& c, float qx, float qy, float qz,
+                           std::uint32_t) const {
+#if IRONKIT_BALL_SSE2
+    const __m128 vx = _mm_set1_ps(qx), vy = _mm_set1_ps(qy), vz = _mm_set1_ps(qz);
+    const __m128 r2 = _mm_set1_ps(grid_.radius_sq());
+    for (std::uint32_t j = c.begin; j < c.end; j += 4) {
+      const __m128 in = BallMask4(grid_, j, c.end, vx, vy, vz, r2);
+      l->x = _mm_add_ps(l->x, _mm_and_ps(in, _mm_loadu_ps(&nx_[j])));
+      l->y = _mm_add_ps(l->y, _mm_and_ps(in, _mm_loadu_ps(&ny_[j])));
+      l->z = _mm_add_ps(l->z, _mm_and_ps(in, _mm_loadu_ps(&nz_[j])));
+      l->k = _mm_add_ps(l->k, _mm_and_ps(in, _mm_loadu_ps(&w_[j])));
+    }
+#else
+    for (std::uint32_t j = c.begin; j < c.end; ++j) {
+      if (grid_.InBall(qx, qy, qz, j)) AddPoint(l, j);
+    }
+#endif
+    return c.end - c.begin;
   }
-  bool Wanted(std::uint32_t i) const { return n_[i].w() != 0.f; }
+  void Flush(Agg* a, Lanes* l) const {
+#if IRONKIT_BALL_SSE2
+    a->x += SumLanes(l->x);
+    a->y += SumLanes(l->y);
+    a->z += SumLanes(l->z);
+    a->k += SumLanes(l->k);
+#else
+    Add(a, *l);
+#endif
+    *l = Lanes{};
+  }
+  bool Wanted(std::uint32_t i) const { return w_[i] != 0.f; }
   void Finish(std::uint32_t i, const Agg& s) {
-    const Eigen::Vector4f& n = n_[i];
-    const double dot = n.x() * s.x + n.y() * s.y + n.z() * s.z;
+    const double dot = nx_[i] * s.x + ny_[i] * s.y + nz_[i] * s.z;
     const double value = options_.authors_plus_one_bias ? (1.0 + dot) / s.k : dot / s.k;
     (*out_)[order_[i]] = static_cast<float>(value);
     if (counts_) (*counts_)[order_[i]] = static_cast<int>(s.k);
   }
 
  private:
+  void AddPoint(Agg* a, std::uint32_t j) const {
+    a->x += nx_[j];
+    a->y += ny_[j];
+    a->z += nz_[j];
+    a->k += w_[j];
+  }
+
+  const BallGrid& grid_;
   const WildOptions& options_;
   std::vector<float>* out_;
   std::vector<int>* counts_;
   const std::vector<std::uint32_t>& order_;
-  std::vector<Eigen::Vector4f> n_;  // normal, weight (1 finite, 0 NaN)
+  // Normal and weight (1 finite, 0 NaN) in grid order, padded like BallGrid::x().
+  std::vector<float> nx_, ny_, nz_, w_;
   std::vector<NormalSum> cells_;
 };
 
