@@ -1,11 +1,68 @@
-// Placeholder until its module lands; replaced by the module owner.
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
 
 #include "cli/commands.h"
+#include "cli/perceive_output.h"
+#include "core/log.h"
+#include "core/threads.h"
+#include "core/timer.h"
+#include "io/scan_io.h"
+#include "perception/detectors.h"
+#include "perception/options_json.h"
+#include "perception/pipeline.h"
 
 namespace ironkit::cli {
-int RunPerceive(int, char**) {
-  std::fprintf(stderr, "ironkit perceive: not implemented yet\n");
-  return 2;
+
+int RunPerceive(int argc, char** argv) {
+  CLI::App app{
+      "Run the paper's perception (Estevez et al. 2017, II-A) on a stored scan and write the ironing path.\n"
+      "Stages: board-plane RANSAC -> k-means garment segmentation -> Euclidean cleanup -> normals ->\n"
+      "descriptor (WiLD) -> top-view projection -> closing -> thresholds -> Zhang-Suen skeleton -> path.\n"
+      "Defaults are the paper's (III-B): RANSAC 0.02, normal radius 0.02, WiLD radius 0.03,\n"
+      "thresholds 0.4 < WiLD < 0.95, erosion element 11. Exit: 0 done (any status), 1 error, 2 usage.",
+      "ironkit perceive"};
+  std::string scan_path, outdir, config, robot, up, detector;
+  std::vector<std::string> settings;
+  int threads = 0;
+  bool quiet = false, progress = false, print_options = false;
+  app.add_option("SCAN", scan_path, "input scan (.ply ascii/binary, .pcd)")->required();
+  app.add_option("-o,--output", outdir, "output directory (result.json, garment.ply, images, path.csv)")->required();
+  app.add_option("--detector", detector, "wrinkle detector (default wild): " + [] {
+    std::string s;
+    for (const auto& n : RegisteredDetectors()) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  }());
+  app.add_option("--config", config, "JSON file of options (as printed by --print-options)");
+  app.add_option("--set", settings, "override one option, e.g. --set region.lower_threshold=0.3 (repeatable)");
+  app.add_option("--robot-from-scan", robot, "4x4 robot_from_scan transform (JSON array or 16 numbers)");
+  app.add_option("--up", up, "up axis of the scan frame, e.g. 0,-1,0 (default 0,0,1)");
+  app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_flag("--print-options", print_options, "print the options actually used as JSON and exit");
+  app.add_flag("-q,--quiet", quiet, "only errors on stderr");
+  app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (quiet) log::SetLevel(log::Level::kQuiet);
+  if (progress) log::SetProgress(true);
+  if (threads > 0) SetDefaultThreads(threads);
+  const PerceptionOptions options = LoadPerceptionOptions(detector, config, settings, robot, up, threads);
+  if (print_options) {
+    std::printf("%s\n", ToJson(options).dump(2).c_str());
+    return 0;
+  }
+  Timer load_timer;
+  const Scan scan = ReadScan(scan_path);
+  log::Progress("[perceive] load " + std::to_string(load_timer.Seconds()) + " s (" + std::to_string(scan.size()) +
+                " points, " + std::to_string(scan.dropped_nonfinite) + " non-finite dropped)");
+  const PerceptionResult result = RunPerception(scan, options);
+  WritePerceptionOutputs(outdir, scan, result, options);
+  if (!quiet) std::printf("%s: %s\n", scan_path.c_str(), result.BriefReport().c_str());
+  if (!quiet && !result.message.empty()) std::printf("  %s\n", result.message.c_str());
+  return 0;
 }
+
 }  // namespace ironkit::cli

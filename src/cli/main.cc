@@ -1,11 +1,13 @@
 // ironkit: one binary, one dispatcher. Each subcommand lives in cmd_<name>.cc.
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
 
 #include "cli/commands.h"
 #include "core/check.h"
+#include "perception/library_logging.h"
 
 namespace {
 
@@ -46,6 +48,7 @@ int main(int argc, char** argv) {
     std::printf("ironkit 0.1.0\n");
     return 0;
   }
+  ironkit::SetPclConsoleVerbose(std::getenv("IRONKIT_PCL_VERBOSE") != nullptr);
   for (const Command& c : kCommands) {
     if (std::strcmp(argv[1], c.name) != 0) continue;
     try {

@@ -34,6 +34,12 @@ struct RegionOptions {
   enum class Normalization { kMinMax, kNone } normalization = Normalization::kMinMax;
   // Authors: min over the mask, max over the whole image; paper/default: both over the inner mask.
   bool authors_min_max = false;
+  // Not in the paper: min-max normalisation stretches any variation to [0,1], so a flat
+  // garment's noise always "finds" wrinkles. With a floor on the span, the normalised value
+  // is 1 - (max - v) / max(max - min, min_normalization_span): identical to min-max when the
+  // garment varies more than the floor, and close to 1 (flat, above H_t) when it does not.
+  // 0 = the paper's pure min-max. Applies to kMinMax only.
+  double min_normalization_span = 0.05;
   double lower_threshold = 0.4;   // L_t; paper III-B
   double upper_threshold = 0.95;  // H_t; paper III-B
   // Blobs smaller than this area are sensor-noise specks, not wrinkles (not in the paper;

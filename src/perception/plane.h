@@ -17,9 +17,10 @@ struct PlaneOptions {
   Eigen::Vector3d up{0.0, 0.0, 1.0};
   // A candidate plane's normal n must satisfy |n . up| >= min_up_alignment (authors: 0.9).
   double min_up_alignment = 0.9;
-  // Planes are extracted repeatedly until fewer than this fraction of the points remain
-  // (authors: 0.3) or max_planes were found.
-  double stop_remaining_fraction = 0.3;
+  // Planes are extracted repeatedly until fewer than this fraction of the points remain or
+  // max_planes were found. The authors' code stopped at 0.3, which misses a board that holds
+  // less than 30 % of a scene dominated by the floor; 0.02 keeps looking.
+  double stop_remaining_fraction = 0.02;
   int max_planes = 6;
   // A plane needs at least this many inliers to count (a board seen by KinectFusion has
   // tens of thousands; this rejects specks).

@@ -13,6 +13,7 @@ void RegionOptions::Check() const {
   IRONKIT_CHECK_OPTION(erosion_size_px >= 1, "region.erosion_size_px", erosion_size_px, ">= 1");
   IRONKIT_CHECK_OPTION(lower_threshold < upper_threshold, "region.lower_threshold", lower_threshold,
                        "< region.upper_threshold");
+  IRONKIT_CHECK_OPTION(min_normalization_span >= 0, "region.min_normalization_span", min_normalization_span, ">= 0");
   IRONKIT_CHECK_OPTION(min_blob_area_m2 >= 0, "region.min_blob_area_m2", min_blob_area_m2, ">= 0");
 }
 
@@ -38,18 +39,21 @@ cv::Mat NormalizeOverMask(const cv::Mat& values, const cv::Mat& inner_mask, cons
   for (int r = 0; r < values.rows; ++r)
     for (int c = 0; c < values.cols; ++c) {
       const float v = values.at<float>(r, c);
-      if (!inner_mask.at<std::uint8_t>(r, c) || !std::isfinite(v)) continue;
+      if (!std::isfinite(v)) continue;
+      // Authors: the maximum over the whole image, the minimum over the mask.
+      if (options.authors_min_max) hi = std::max(hi, v);
+      if (!inner_mask.at<std::uint8_t>(r, c)) continue;
       lo = std::min(lo, v);
       hi = std::max(hi, v);
     }
   if (lo > hi) return out;
   const bool minmax = options.normalization == RegionOptions::Normalization::kMinMax;
-  const float span = hi - lo;
+  const float span = std::max(hi - lo, static_cast<float>(options.min_normalization_span));
   for (int r = 0; r < values.rows; ++r)
     for (int c = 0; c < values.cols; ++c) {
       const float v = values.at<float>(r, c);
       if (!inner_mask.at<std::uint8_t>(r, c) || !std::isfinite(v)) continue;
-      out.at<float>(r, c) = !minmax ? v : (span > 0 ? (v - lo) / span : 1.0f);
+      out.at<float>(r, c) = !minmax ? v : (span > 0 ? 1.0f - (hi - v) / span : 1.0f);
     }
   return out;
 }

@@ -1,0 +1,138 @@
+#include "cli/perceive_output.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/check.h"
+#include "io/image_io.h"
+#include "io/scan_io.h"
+#include "perception/detectors.h"
+#include "perception/options_json.h"
+#include "perception/result_json.h"
+
+namespace ironkit::cli {
+
+namespace fs = std::filesystem;
+
+void WritePerceptionOutputs(const std::string& outdir, const Scan& scan, const PerceptionResult& r,
+                            const PerceptionOptions& options) {
+  std::error_code ec;
+  fs::create_directories(outdir, ec);
+  if (ec) throw FileError(outdir, "cannot create output directory: " + ec.message());
+  const auto path = [&](const char* name) { return (fs::path(outdir) / name).string(); };
+  {
+    std::ofstream out(path("result.json"));
+    if (!out) throw FileError(path("result.json"), "cannot open for writing");
+    out << ToJson(r, scan, options).dump(2) << "\n";
+  }
+  if (!r.garment.empty()) {
+    PlyMesh mesh;
+    const Eigen::Isometry3f scan_from_board = r.grid.board_from_scan.inverse().cast<float>();
+    PlyProperty index{"index", PlyProperty::Type::kInt, {}};
+    PlyProperty value{r.detector, PlyProperty::Type::kFloat, {}};
+    PlyProperty wrinkle{"wrinkle", PlyProperty::Type::kUChar, {}};
+    for (std::size_t i = 0; i < r.garment.size(); ++i) {
+      const std::uint32_t p = r.garment[i];
+      mesh.points.push_back(scan_from_board * r.garment_board[i]);
+      if (scan.has_colors()) mesh.colors.push_back(scan.colors[p]);
+      index.values.push_back(scan.input_index[p]);
+      value.values.push_back(i < r.descriptor.size() ? r.descriptor[i] : std::nan(""));
+      wrinkle.values.push_back(i < r.garment_wrinkle.size() ? r.garment_wrinkle[i] : 0);
+    }
+    mesh.properties = {index, value, wrinkle};
+    WritePly(path("garment.ply"), mesh);
+  }
+  const std::string value_image = r.detector + ".tif";
+  if (!r.descriptor_image.empty()) WriteImage(path(value_image.c_str()), r.descriptor_image);
+  if (!r.normalized_image.empty()) WriteImage(path("normalized.tif"), r.normalized_image);
+  if (!r.mask.empty()) WriteImage(path("mask.png"), r.mask);
+  if (!r.inner_mask.empty()) WriteImage(path("inner_mask.png"), r.inner_mask);
+  if (!r.wrinkle_region.empty()) WriteImage(path("wrinkles.png"), r.wrinkle_region);
+  if (!r.skeleton.empty()) WriteImage(path("skeleton.png"), r.skeleton);
+  std::ofstream csv(path("path.csv"));
+  if (!csv) throw FileError(path("path.csv"), "cannot open for writing");
+  csv << "index,col,row,board_x,board_y,board_z,scan_x,scan_y,scan_z";
+  if (r.has_robot_frame) csv << ",robot_x,robot_y,robot_z";
+  csv << "\n";
+  csv.precision(9);
+  for (std::size_t i = 0; i < r.path_pixels.size(); ++i) {
+    csv << i << ',' << r.path_pixels[i].x() << ',' << r.path_pixels[i].y() << ',' << r.path_board[i].x() << ','
+        << r.path_board[i].y() << ',' << r.path_board[i].z() << ',' << r.path_scan[i].x() << ','
+        << r.path_scan[i].y() << ',' << r.path_scan[i].z();
+    if (r.has_robot_frame)
+      csv << ',' << r.path_robot[i].x() << ',' << r.path_robot[i].y() << ',' << r.path_robot[i].z();
+    csv << "\n";
+  }
+}
+
+namespace {
+
+nlohmann::json ReadJsonFile(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw FileError(file, "cannot open (missing or unreadable)");
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) throw FileError(file, "malformed JSON");
+  return j;
+}
+
+}  // namespace
+
+PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::string& config_file,
+                                        const std::vector<std::string>& settings,
+                                        const std::string& robot_from_scan_file, const std::string& up,
+                                        int threads) {
+  PerceptionOptions options = DefaultOptionsFor(detector.empty() ? "wild" : detector);
+  if (!config_file.empty()) {
+    const nlohmann::json j = ReadJsonFile(config_file);
+    // A config may name a detector: start from that detector's defaults.
+    if (detector.empty() && j.contains("detector") && j["detector"].is_string())
+      options = DefaultOptionsFor(j["detector"].get<std::string>());
+    try {
+      options = FromJson(j.contains("options") ? j["options"] : j, options);
+    } catch (const Error& e) {
+      throw FileError(config_file, e.what());
+    }
+  }
+  if (!up.empty()) {
+    std::stringstream ss(up);
+    std::string tok;
+    Eigen::Vector3d v;
+    int n = 0;
+    while (std::getline(ss, tok, ',') && n < 3) {
+      try {
+        v[n++] = std::stod(tok);
+      } catch (const std::exception&) {
+        throw Error("--up expects three comma-separated numbers, got '" + up + "'");
+      }
+    }
+    if (n != 3) throw Error("--up expects three comma-separated numbers, got '" + up + "'");
+    options.plane.up = v;
+  }
+  for (const std::string& s : settings) options = ApplySetting(s, options);
+  if (!robot_from_scan_file.empty()) {
+    std::ifstream in(robot_from_scan_file);
+    if (!in) throw FileError(robot_from_scan_file, "cannot open (missing or unreadable)");
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    const std::string text = buffer.str();
+    nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded()) {  // plain text: 16 numbers
+      std::stringstream ns(text);
+      j = nlohmann::json::array();
+      double x;
+      while (ns >> x) j.push_back(x);
+      if (!ns.eof()) throw FileError(robot_from_scan_file, "expected a JSON 4x4 array or 16 numbers");
+    }
+    try {
+      options.robot_from_scan = IsometryFromJson(j);
+    } catch (const Error& e) {
+      throw FileError(robot_from_scan_file, e.what());
+    }
+  }
+  if (threads > 0) options.threads = threads;
+  options.Check();
+  return options;
+}
+
+}  // namespace ironkit::cli

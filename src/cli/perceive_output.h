@@ -1,0 +1,24 @@
+// Writes a perception result as the files of `ironkit perceive -o OUTDIR`.
+#pragma once
+
+#include <string>
+
+#include "core/scan.h"
+#include "perception/perception_options.h"
+#include "perception/perception_result.h"
+
+namespace ironkit::cli {
+
+// result.json, garment.ply, <detector>.tif (wild.tif for WiLD), normalized.tif, mask.png,
+// inner_mask.png, wrinkles.png, skeleton.png, path.csv. @throws FileError.
+void WritePerceptionOutputs(const std::string& outdir, const Scan& scan, const PerceptionResult& result,
+                            const PerceptionOptions& options);
+
+// Loads PerceptionOptions from --config / --set / --robot-from-scan flags (shared by the
+// subcommands that run the perception). @throws Error / FileError.
+PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::string& config_file,
+                                        const std::vector<std::string>& settings,
+                                        const std::string& robot_from_scan_file, const std::string& up,
+                                        int threads);
+
+}  // namespace ironkit::cli

@@ -1,0 +1,215 @@
+#include "perception/options_json.h"
+
+#include "core/check.h"
+
+namespace ironkit {
+
+using nlohmann::json;
+
+NLOHMANN_JSON_SERIALIZE_ENUM(PlaneOptions::Choice, {{PlaneOptions::Choice::kHighestAlongUp, "highest_along_up"},
+                                                    {PlaneOptions::Choice::kNearestToOrigin, "nearest_to_origin"}})
+NLOHMANN_JSON_SERIALIZE_ENUM(SegmentationOptions::GarmentRule,
+                             {{SegmentationOptions::GarmentRule::kHighestCentroid, "highest_centroid"},
+                              {SegmentationOptions::GarmentRule::kCentralCentroid, "central_centroid"},
+                              {SegmentationOptions::GarmentRule::kSmallest, "smallest"}})
+NLOHMANN_JSON_SERIALIZE_ENUM(ProjectionOptions::Aggregate, {{ProjectionOptions::Aggregate::kZBuffer, "zbuffer"},
+                                                            {ProjectionOptions::Aggregate::kMean, "mean"}})
+NLOHMANN_JSON_SERIALIZE_ENUM(RegionOptions::Normalization, {{RegionOptions::Normalization::kMinMax, "minmax"},
+                                                            {RegionOptions::Normalization::kNone, "none"}})
+
+namespace {
+
+// One table drives both directions: each entry reads/writes one field by dotted name.
+template <typename F>
+void VisitFields(PerceptionOptions& o, F&& f) {
+  f("detector", o.detector);
+  f("threads", o.threads);
+  f("max_garment_height", o.max_garment_height);
+  f("plane.distance_threshold", o.plane.distance_threshold);
+  f("plane.up", o.plane.up);
+  f("plane.min_up_alignment", o.plane.min_up_alignment);
+  f("plane.stop_remaining_fraction", o.plane.stop_remaining_fraction);
+  f("plane.max_planes", o.plane.max_planes);
+  f("plane.min_inliers", o.plane.min_inliers);
+  f("plane.max_iterations", o.plane.max_iterations);
+  f("plane.voxel_size", o.plane.voxel_size);
+  f("plane.choice", o.plane.choice);
+  f("segmentation.clusters", o.segmentation.clusters);
+  f("segmentation.spatial_weight", o.segmentation.spatial_weight);
+  f("segmentation.colour_weight", o.segmentation.colour_weight);
+  f("segmentation.hue_as_circle", o.segmentation.hue_as_circle);
+  f("segmentation.attempts", o.segmentation.attempts);
+  f("segmentation.max_iterations", o.segmentation.max_iterations);
+  f("segmentation.random_seed", o.segmentation.random_seed);
+  f("segmentation.rule", o.segmentation.rule);
+  f("segmentation.min_height", o.segmentation.min_height);
+  f("segmentation.cluster_tolerance", o.segmentation.cluster_tolerance);
+  f("segmentation.min_cluster_size", o.segmentation.min_cluster_size);
+  f("normals.radius", o.normals.radius);
+  f("normals.viewpoint", o.normals.viewpoint);
+  f("wild.radius", o.wild.radius);
+  f("wild.authors_plus_one_bias", o.wild.authors_plus_one_bias);
+  f("rsd.radius", o.rsd.radius);
+  f("rsd.plane_radius", o.rsd.plane_radius);
+  f("rsd.subdivisions", o.rsd.subdivisions);
+  f("projection.pixel_size", o.projection.pixel_size);
+  f("projection.aggregate", o.projection.aggregate);
+  f("region.dilation_size_px", o.region.dilation_size_px);
+  f("region.erosion_size_px", o.region.erosion_size_px);
+  f("region.normalization", o.region.normalization);
+  f("region.authors_min_max", o.region.authors_min_max);
+  f("region.min_normalization_span", o.region.min_normalization_span);
+  f("region.lower_threshold", o.region.lower_threshold);
+  f("region.upper_threshold", o.region.upper_threshold);
+  f("region.min_blob_area_m2", o.region.min_blob_area_m2);
+  f("path.authors_start_end", o.path.authors_start_end);
+}
+
+template <typename V>
+json Encode(const V& v) {
+  if constexpr (std::is_same_v<V, Eigen::Vector3d> || std::is_same_v<V, Vec3f>) {
+    return json::array({v.x(), v.y(), v.z()});
+  } else {
+    return json(v);
+  }
+}
+
+template <typename V>
+void Decode(const json& j, const std::string& key, V& v) {
+  try {
+    if constexpr (std::is_same_v<V, Eigen::Vector3d> || std::is_same_v<V, Vec3f>) {
+      if (!j.is_array() || j.size() != 3) throw Error("expects [x, y, z]");
+      for (int i = 0; i < 3; ++i) v[i] = j[i].get<typename V::Scalar>();
+    } else if constexpr (std::is_enum_v<V>) {
+      const V before = v;
+      v = j.get<V>();
+      // nlohmann maps unknown strings to the first enumerator: refuse them instead.
+      if (json(v) != j) {
+        v = before;
+        throw Error("unknown value " + j.dump());
+      }
+    } else if constexpr (std::is_same_v<V, bool>) {
+      if (!j.is_boolean()) throw Error("expects true or false");
+      v = j.get<bool>();
+    } else if constexpr (std::is_arithmetic_v<V>) {
+      if (!j.is_number()) throw Error("expects a number");
+      v = j.get<V>();
+    } else {
+      v = j.get<V>();
+    }
+  } catch (const json::exception& e) {
+    throw Error("option '" + key + "': " + e.what());
+  } catch (const Error& e) {
+    throw Error("option '" + key + "': " + e.what());
+  }
+}
+
+const json* Lookup(const json& j, const std::string& dotted) {
+  const json* cur = &j;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = dotted.find('.', start);
+    const std::string part = dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!cur->is_object() || !cur->contains(part)) return nullptr;
+    cur = &(*cur)[part];
+    if (dot == std::string::npos) return cur;
+    start = dot + 1;
+  }
+}
+
+void CollectLeaves(const json& j, const std::string& prefix, std::vector<std::string>& out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it->is_object()) CollectLeaves(*it, key, out);
+    else out.push_back(key);
+  }
+}
+
+}  // namespace
+
+json ToJson(const PerceptionOptions& options) {
+  PerceptionOptions o = options;
+  json j = json::object();
+  VisitFields(o, [&](const std::string& key, auto& v) {
+    json* cur = &j;
+    std::size_t start = 0, dot;
+    while ((dot = key.find('.', start)) != std::string::npos) {
+      cur = &(*cur)[key.substr(start, dot - start)];
+      start = dot + 1;
+    }
+    (*cur)[key.substr(start)] = Encode(v);
+  });
+  j["robot_from_scan"] = options.robot_from_scan ? ToJson(*options.robot_from_scan) : json(nullptr);
+  return j;
+}
+
+PerceptionOptions FromJson(const json& j, const PerceptionOptions& base) {
+  IRONKIT_CHECK(j.is_object(), "options must be a JSON object");
+  PerceptionOptions o = base;
+  std::vector<std::string> known;
+  VisitFields(o, [&](const std::string& key, auto& v) {
+    known.push_back(key);
+    if (const json* value = Lookup(j, key)) Decode(*value, key, v);
+  });
+  std::vector<std::string> leaves;
+  CollectLeaves(j, "", leaves);
+  for (const std::string& leaf : leaves) {
+    if (leaf == "robot_from_scan" || leaf.rfind("robot_from_scan.", 0) == 0) continue;
+    if (std::find(known.begin(), known.end(), leaf) == known.end()) throw Error("unknown option '" + leaf + "'");
+  }
+  if (j.contains("robot_from_scan") && !j["robot_from_scan"].is_null())
+    o.robot_from_scan = IsometryFromJson(j["robot_from_scan"]);
+  return o;
+}
+
+PerceptionOptions ApplySetting(const std::string& assignment, const PerceptionOptions& base) {
+  const std::size_t eq = assignment.find('=');
+  IRONKIT_CHECK(eq != std::string::npos && eq > 0, "--set expects key=value, got '", assignment, "'");
+  const std::string key = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  json value = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (value.is_discarded()) value = text;
+  json patch = json::object();
+  json* cur = &patch;
+  std::size_t start = 0, dot;
+  while ((dot = key.find('.', start)) != std::string::npos) {
+    cur = &(*cur)[key.substr(start, dot - start)];
+    start = dot + 1;
+  }
+  (*cur)[key.substr(start)] = value;
+  return FromJson(patch, base);
+}
+
+json ToJson(const Eigen::Isometry3d& t) {
+  json rows = json::array();
+  const Eigen::Matrix4d m = t.matrix();
+  for (int r = 0; r < 4; ++r) rows.push_back(json::array({m(r, 0), m(r, 1), m(r, 2), m(r, 3)}));
+  return rows;
+}
+
+Eigen::Isometry3d IsometryFromJson(const json& j) {
+  Eigen::Matrix4d m;
+  const json* rows = &j;
+  if (j.is_object() && j.contains("robot_from_scan")) rows = &j["robot_from_scan"];
+  if (j.is_object() && j.contains("matrix")) rows = &j["matrix"];
+  if (rows->is_array() && rows->size() == 16) {
+    for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = (*rows)[i].get<double>();
+  } else {
+    IRONKIT_CHECK(rows->is_array() && rows->size() == 4, "a transform must be a 4x4 array (or 16 numbers)");
+    for (int r = 0; r < 4; ++r) {
+      IRONKIT_CHECK((*rows)[r].is_array() && (*rows)[r].size() == 4, "transform row ", r, " must have 4 numbers");
+      for (int c = 0; c < 4; ++c) m(r, c) = (*rows)[r][c].get<double>();
+    }
+  }
+  IRONKIT_CHECK(m.allFinite(), "transform has non-finite entries");
+  const Eigen::Matrix3d R = m.block<3, 3>(0, 0);
+  IRONKIT_CHECK((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-3 && R.determinant() > 0,
+                "transform's rotation block is not a rotation (R R^T != I or det <= 0)");
+  IRONKIT_CHECK((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() < 1e-9, "transform's last row must be 0 0 0 1");
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = R;
+  t.translation() = m.block<3, 1>(0, 3);
+  return t;
+}
+
+}  // namespace ironkit

@@ -1,0 +1,119 @@
+// End-to-end runs of the ironkit binary: exit codes, one-line errors, outputs.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/scan_io.h"
+#include "test_scenes.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int exit_code = -1;
+  bool signaled = false;
+  std::string output;  // stdout + stderr
+};
+
+RunResult RunIronkit(const std::string& args) {
+  RunResult r;
+  const std::string cmd = std::string(IRONKIT_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  const int status = pclose(p);
+  r.signaled = WIFSIGNALED(status);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("ironkit_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+TEST_F(Cli, HelpListsSubcommands) {
+  const RunResult r = RunIronkit("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* c : {"perceive", "eval", "synth", "render", "iron", "bench"})
+    EXPECT_NE(r.output.find(c), std::string::npos) << c;
+  const RunResult p = RunIronkit("perceive --help");
+  EXPECT_EQ(p.exit_code, 0);
+  EXPECT_NE(p.output.find("--robot-from-scan"), std::string::npos);
+  EXPECT_EQ(RunIronkit("nonsense").exit_code, 2);
+}
+
+TEST_F(Cli, BadInputsExitNonZeroWithOneLine) {
+  std::ofstream(Path("empty.ply")) << "";
+  std::ofstream(Path("trunc.ply")) << "ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\n"
+                                      "property float y\nproperty float z\nend_header\n\x01\x02\x03";
+  std::ofstream(Path("nan.ply")) << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                                    "property float z\nend_header\nnan nan nan\n";
+  std::ofstream(Path("bad.json")) << "{ not json";
+  const std::string out = " -o " + Path("out") + " -q";
+  for (const std::string& args :
+       {"perceive " + Path("missing.ply") + out, "perceive " + Path("empty.ply") + out,
+        "perceive " + Path("trunc.ply") + out, "perceive " + Path("nan.ply") + out,
+        "perceive " + Path("empty.ply") + out + " --config " + Path("bad.json"),
+        "perceive " + Path("empty.ply") + out + " --set region.nope=1"}) {
+    const RunResult r = RunIronkit(args);
+    EXPECT_FALSE(r.signaled) << args;
+    EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << args << "\n" << r.output;
+  }
+}
+
+TEST_F(Cli, PerceiveWritesResultsOnASyntheticRidge) {
+  ironkit::testing::RidgeSpec ridge;
+  const ironkit::Scan scene = ironkit::testing::MakeBoardScene({ridge}, 0.003, 0.0005);
+  ironkit::PlyMesh mesh;
+  mesh.points = scene.points;
+  mesh.colors = scene.colors;
+  ironkit::WritePly(Path("ridge.ply"), mesh);
+  const RunResult r = RunIronkit("perceive " + Path("ridge.ply") + " -o " + Path("out"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f : {"result.json", "garment.ply", "wild.tif", "mask.png", "wrinkles.png", "skeleton.png", "path.csv"})
+    EXPECT_TRUE(fs::exists(Path("out/") + f)) << f;
+  std::ifstream in(Path("out/result.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_GT(j["path_scan"].size(), 5u);
+  EXPECT_EQ(j["options"]["region"]["lower_threshold"], 0.4);
+  EXPECT_GT(j["timings_s"]["total"].get<double>(), 0.0);
+  const ironkit::Scan garment = ironkit::ReadScan(Path("out/garment.ply"));
+  ASSERT_NE(garment.property("index"), nullptr);
+  ASSERT_NE(garment.property("wild"), nullptr);
+  ASSERT_NE(garment.property("wrinkle"), nullptr);
+  EXPECT_EQ(garment.size(), j["garment_points"].get<std::size_t>());
+}
+
+TEST_F(Cli, RealSensorCloudsGetAClearStatus) {
+  for (const char* name : {"table_scene_mug_stereo_textured.pcd", "milk_cartoon_all_small_clorox.pcd"}) {
+    const std::string file = std::string(IRONKIT_SHARED_DIR) + "/data/real/" + name;
+    if (!fs::exists(file)) GTEST_SKIP() << "shared data not present";
+    for (const std::string up : {"", " --up 0,-1,-1"}) {
+      const RunResult r = RunIronkit("perceive " + file + " -o " + Path("real") + up);
+      EXPECT_FALSE(r.signaled);
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      std::ifstream in(Path("real/result.json"));
+      const nlohmann::json j = nlohmann::json::parse(in);
+      const std::string status = j["status"];
+      EXPECT_TRUE(status == "ok" || status == "no_plane" || status == "no_garment" || status == "no_wrinkles");
+    }
+  }
+}
+
+}  // namespace

@@ -1,0 +1,81 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/check.h"
+#include "perception/detectors.h"
+#include "perception/options_json.h"
+#include "perception/pipeline.h"
+#include "test_scenes.h"
+
+namespace ironkit {
+namespace {
+
+// Distance in the board plane from p to the ridge segment.
+double DistanceToRidge(const Eigen::Vector3d& p, const testing::RidgeSpec& r) {
+  const double along = p.x() < r.x0 ? r.x0 - p.x() : (p.x() > r.x1 ? p.x() - r.x1 : 0.0);
+  return std::hypot(along, p.y() - r.y);
+}
+
+TEST(Pipeline, PathLiesOnTheRidge) {
+  testing::RidgeSpec ridge;
+  ridge.y = 0.03;
+  const Scan scene = testing::MakeBoardScene({ridge}, 0.002, 0.0005);
+  const PerceptionResult r = RunPerception(scene, PerceptionOptions());
+  ASSERT_EQ(r.status, PerceptionStatus::kOk) << r.message;
+  ASSERT_FALSE(r.path_scan.empty());
+  EXPECT_GT(r.wrinkleness, 0.0);
+  for (const auto& p : r.path_scan) EXPECT_LT(DistanceToRidge(p, ridge), 0.015) << p.transpose();
+  // The path spans a good part of the ridge's 20 cm.
+  EXPECT_GT((r.path_scan.front() - r.path_scan.back()).norm(), 0.08);
+  // The garment is the red patch: 0.5 x 0.3 m at 2 mm spacing, give or take the border.
+  EXPECT_NEAR(static_cast<double>(r.garment.size()), 251.0 * 151.0, 0.03 * 251.0 * 151.0);
+  EXPECT_GT(r.Timing("total"), 0.0);
+}
+
+TEST(Pipeline, FlatGarmentHasNoWrinkles) {
+  const Scan scene = testing::MakeBoardScene({}, 0.002, 0.0005);
+  const PerceptionResult r = RunPerception(scene, PerceptionOptions());
+  EXPECT_EQ(r.status, PerceptionStatus::kNoWrinkles) << r.BriefReport();
+  EXPECT_EQ(r.wrinkleness, 0.0);
+  EXPECT_TRUE(r.path_pixels.empty());
+}
+
+TEST(Pipeline, NoPlaneIsAStatus) {
+  std::vector<Vec3f> wall;
+  for (double y = -1.0; y <= 1.0; y += 0.01)
+    for (double z = 0.0; z <= 1.5; z += 0.01) wall.emplace_back(1.2f, static_cast<float>(y), static_cast<float>(z));
+  const PerceptionResult r = RunPerception(MakeScan(wall), PerceptionOptions());
+  EXPECT_EQ(r.status, PerceptionStatus::kNoPlane);
+  EXPECT_FALSE(r.message.empty());
+}
+
+TEST(Pipeline, RobotFrameIsTheGivenTransformOfTheScanFrame) {
+  testing::RidgeSpec ridge;
+  PerceptionOptions o;
+  Eigen::Isometry3d robot_from_scan = Eigen::Isometry3d::Identity();
+  robot_from_scan.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  robot_from_scan.translation() = Eigen::Vector3d(0.5, -0.2, 0.1);
+  o.robot_from_scan = robot_from_scan;
+  const PerceptionResult r = RunPerception(testing::MakeBoardScene({ridge}), o);
+  ASSERT_EQ(r.status, PerceptionStatus::kOk);
+  ASSERT_EQ(r.path_robot.size(), r.path_scan.size());
+  for (std::size_t i = 0; i < r.path_scan.size(); ++i)
+    EXPECT_LT((r.path_robot[i] - robot_from_scan * r.path_scan[i]).norm(), 1e-9);
+}
+
+TEST(OptionsJson, RoundTripAndOverrides) {
+  PerceptionOptions o;
+  o.region.lower_threshold = 0.33;
+  o.plane.up = Eigen::Vector3d(0, -1, 0);
+  const PerceptionOptions back = FromJson(ToJson(o), PerceptionOptions());
+  EXPECT_EQ(ToJson(back), ToJson(o));
+  const PerceptionOptions set = ApplySetting("projection.aggregate=mean", o);
+  EXPECT_EQ(set.projection.aggregate, ProjectionOptions::Aggregate::kMean);
+  EXPECT_THROW(ApplySetting("region.lower_treshold=0.3", o), Error);
+  EXPECT_THROW(ApplySetting("projection.aggregate=median", o), Error);
+  EXPECT_THROW(ApplySetting("region.lower_threshold=abc", o), Error);
+}
+
+}  // namespace
+}  // namespace ironkit
