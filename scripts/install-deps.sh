@@ -4,7 +4,7 @@
 set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
-  libpcl-dev libvtk9-dev libeigen3-dev libflann-dev libboost-all-dev
+  libpcl-dev libvtk9-dev libeigen3-dev libflann-dev
   libopencv-dev libopencv-contrib-dev
   libopenimageio-dev openimageio-tools
   libosmesa6-dev libglew-dev
