@@ -258,7 +258,10 @@ Scene MakeScene(const SceneOptions& options) {
       Wrinkle wr;
       wr.height = rng.Uniform(plan.range.h0, plan.range.h1);
       wr.width = rng.Uniform(plan.range.w0, plan.range.w1);
-      double len = rng.Uniform(plan.range.l0, plan.range.l1) * (attempt > 300 ? 0.6 : 1.0);
+      // Later attempts try shorter and narrower ridges (a narrow garment, several wrinkles).
+      const double shrink = attempt > 400 ? 0.5 : attempt > 200 ? 0.7 : 1.0;
+      wr.width *= std::max(shrink, 0.7);
+      double len = rng.Uniform(plan.range.l0, plan.range.l1) * shrink;
       const std::size_t ci = candidates[static_cast<std::size_t>(rng.Uniform() * candidates.size())];
       const Vec2d c = g.CellCentre(static_cast<int>(ci % g.nx), static_cast<int>(ci / g.nx));
       const double th = rng.Uniform(0, kPi);
@@ -284,6 +287,9 @@ Scene MakeScene(const SceneOptions& options) {
       scene.wrinkles.push_back(std::move(wr));
       placed = true;
     }
+    // mixed/hard: a garment too small for its plan keeps the wrinkles that fit (recorded in
+    // the scene); the bundled presets must get exactly their plan.
+    if (!placed && (options.preset == "mixed" || options.preset == "hard") && w > 0) break;
     IRONKIT_CHECK(placed, "MakeScene: could not place wrinkle ", w + 1, " of ", plan.wrinkles,
                   " on the ", ToString(plan.type), " (preset ", options.preset, ", seed ",
                   options.seed, ", index ", options.index, ")");

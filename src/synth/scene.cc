@@ -47,7 +47,9 @@ double Board::HalfWidthAt(double x) const {
   return std::sqrt(std::max(0.0, nose_radius * nose_radius - dx * dx));
 }
 
-bool Board::Contains(const Vec2d& p) const { return std::abs(p.y()) <= HalfWidthAt(p.x()); }
+bool Board::Contains(const Vec2d& p) const {
+  return std::abs(p.x()) <= 0.5 * length && std::abs(p.y()) <= HalfWidthAt(p.x());
+}
 
 std::vector<Vec2d> Board::Outline(int samples) const {
   const double xt = -0.5 * length, xn = 0.5 * length - nose_radius;
