@@ -156,7 +156,7 @@ std::string DatasetJson(const DatasetOptions& options, const std::vector<Generat
     e["board_cover_rgb"] = Color(s.board.cover_color);
     e["wrinkles"] = static_cast<int>(s.wrinkles.size());
     e["wrinkle_list"] = wl;
-    e["vertices"] = g.scan.points.size();
+    e["vertices"] = g.scan.input_vertex_count;
     e["garment_vertices"] = garment;
     e["labelled_vertices"] = labelled;
     e["up_axis"] = Vec(g.info.up_in_scan);
