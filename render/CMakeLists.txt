@@ -18,7 +18,7 @@ target_include_directories(ironkit_render SYSTEM PRIVATE ${IRONKIT_OSMESA_INCLUD
 # (glClear, glViewport, ...) are linked directly, not through GLEW, and must resolve to Mesa's
 # OSMesa implementation rather than the GLX/GLVND libGL that VTK also pulls in.
 target_link_libraries(ironkit_render
-  PUBLIC ironkit_core ironkit_perception ${IRONKIT_OSMESA_LIBRARY}
+  PUBLIC ironkit_core ironkit_io ironkit_perception ${IRONKIT_OSMESA_LIBRARY}
   PRIVATE ironkit_warnings ${VTK_LIBRARIES} OpenImageIO::OpenImageIO ${CMAKE_DL_LIBS})
 # offscreen_context.cc defines glXGetProcAddress(ARB) and glewInit to interpose on libGLEW
 # (see the comment there). The executable must export them so that libGLEW/libvtk*, loaded

@@ -1,13 +1,13 @@
 // Options, colour map, figure dispatch and file helpers (no VTK here).
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "core/check.h"
+#include "io/image_io.h"
 #include "render/figures.h"
 #include "render/internal.h"
 
@@ -61,16 +61,7 @@ void FigureOptions::Check() const {
 void WriteFigure(const std::string& path, const cv::Mat& image) {
   IRONKIT_CHECK(image.type() == CV_8UC3 && !image.empty(),
                 "WriteFigure: expected a non-empty CV_8UC3 BGR image");
-  cv::Mat rgb;
-  cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw FileError(path, "cannot write an image of this type (" + OIIO::geterror() + ")");
-  const OIIO::ImageSpec spec(rgb.cols, rgb.rows, 3, OIIO::TypeDesc::UINT8);
-  if (!out->open(path, spec) ||
-      !out->write_image(OIIO::TypeDesc::UINT8, rgb.data, OIIO::AutoStride, rgb.step) ||
-      !out->close()) {
-    throw FileError(path, "cannot write image: " + out->geterror());
-  }
+  WriteImage(path, image);  // OpenImageIO, format by extension
 }
 
 ImageDifference CompareImageFiles(const std::string& path_a, const std::string& path_b,
@@ -125,7 +116,7 @@ bool IsScanFigure(const std::string& name) {
 }
 
 cv::Mat RenderScanFigure(const std::string& name, const Scan& scan, const PerceptionResult& result,
-                         const std::vector<double>* truth_per_vertex,
+                         const std::vector<std::uint8_t>* truth_per_vertex,
                          const FigureOptions& options) {
   if (name == "scene") return RenderScene(scan, result, options);
   if (name == "plane") return RenderPlane(scan, result, options);
@@ -142,7 +133,7 @@ cv::Mat RenderScanFigure(const std::string& name, const Scan& scan, const Percep
 }
 
 std::vector<std::pair<std::string, std::string>> WriteScanFigures(
-    const Scan& scan, const PerceptionResult& result, const std::vector<double>* truth_per_vertex,
+    const Scan& scan, const PerceptionResult& result, const std::vector<std::uint8_t>* truth_per_vertex,
     const std::string& directory, const std::string& prefix, const FigureOptions& options,
     const std::vector<std::string>& names) {
   std::vector<std::string> todo = names;

@@ -51,11 +51,11 @@ cv::Mat RenderGarment(const Scan& scan, const PerceptionResult& result,
 cv::Mat RenderWild3d(const Scan& scan, const PerceptionResult& result, const FigureOptions& options);
 // labels: detected wrinkle points (result.garment_wrinkle) against ground truth:
 // true positive, false positive, false negative in three colours.
-// truth_per_vertex: indexed by INPUT vertex (as Scan::vertex_properties, e.g. "label"),
-// length scan.input_vertex_count; a value > 0.5 means "wrinkle".
+// truth_per_vertex: indexed by INPUT vertex (as eval::Labels::per_vertex and
+// Scan::vertex_properties), length scan.input_vertex_count; non-zero means "wrinkle".
 // @throws Error when the length is wrong.
 cv::Mat RenderLabels(const Scan& scan, const PerceptionResult& result,
-                     const std::vector<double>& truth_per_vertex, const FigureOptions& options);
+                     const std::vector<std::uint8_t>& truth_per_vertex, const FigureOptions& options);
 
 // --- 2D figure (paper Fig. 3) ---
 // wild2d: three stacked panels of the descriptor image: the selected wrinkle region, its
@@ -123,7 +123,7 @@ bool IsScanFigure(const std::string& name);
 // Renders one per-scan figure by name. truth_per_vertex is needed by "labels" only.
 // @throws Error on an unknown name, or "labels" without truth.
 cv::Mat RenderScanFigure(const std::string& name, const Scan& scan, const PerceptionResult& result,
-                         const std::vector<double>* truth_per_vertex,
+                         const std::vector<std::uint8_t>* truth_per_vertex,
                          const FigureOptions& options);
 
 // For reports: renders the per-scan figures `names` (default: all that apply: "labels" only
@@ -131,7 +131,7 @@ cv::Mat RenderScanFigure(const std::string& name, const Scan& scan, const Percep
 // in that order. The directory must exist.
 // @throws Error / FileError as above.
 std::vector<std::pair<std::string, std::string>> WriteScanFigures(
-    const Scan& scan, const PerceptionResult& result, const std::vector<double>* truth_per_vertex,
+    const Scan& scan, const PerceptionResult& result, const std::vector<std::uint8_t>* truth_per_vertex,
     const std::string& directory, const std::string& prefix, const FigureOptions& options,
     const std::vector<std::string>& names = {});
 

@@ -179,7 +179,7 @@ cv::Mat RenderWild3d(const Scan& scan, const PerceptionResult& result, const Fig
 }
 
 cv::Mat RenderLabels(const Scan& scan, const PerceptionResult& result,
-                     const std::vector<double>& truth_per_vertex, const FigureOptions& options) {
+                     const std::vector<std::uint8_t>& truth_per_vertex, const FigureOptions& options) {
   options.Check();
   CheckSizes(scan, result);
   const std::size_t vertices = scan.input_vertex_count > 0 ? scan.input_vertex_count : scan.size();
@@ -199,7 +199,7 @@ cv::Mat RenderLabels(const Scan& scan, const PerceptionResult& result,
   for (std::size_t i = 0; i < scan.size(); ++i) {
     const std::size_t vertex = scan.input_index.empty() ? i : scan.input_index[i];
     IRONKIT_CHECK(vertex < vertices, "render labels: input index ", vertex, " >= ", vertices);
-    const bool truth = truth_per_vertex[vertex] > 0.5;
+    const bool truth = truth_per_vertex[vertex] != 0;
     const bool found = detected[i] != 0;
     PointLayer* layer = &context;
     Rgb color = kContext;

@@ -172,14 +172,14 @@ cv::Mat Render3d(const Scene3d& scene, const FigureOptions& options) {
   double base_size = options.point_size_px;
   if (base_size <= 0.0) {
     // Mean spacing of the points inside the framed box if they covered its xy area evenly,
-    // times 1.5 so neighbouring squares overlap and a surface looks closed.
+    // times 2 so neighbouring squares overlap and a scan of uneven density looks closed.
     std::size_t inside = 0;
     for (const PointLayer& layer : scene.layers)
       for (const Vec3f& p : layer.points)
         inside += (p.x() >= box.lo.x() && p.x() <= box.hi.x() && p.y() >= box.lo.y() &&
                    p.y() <= box.hi.y()) ? 1 : 0;
     const double spacing = std::sqrt(e.x() * e.y() / static_cast<double>(std::max<std::size_t>(inside, 1)));
-    base_size = std::clamp(std::round(1.5 * spacing * pixels_per_metre), 1.0, 48.0);
+    base_size = std::clamp(std::round(2.0 * spacing * pixels_per_metre), 1.0, 48.0);
   }
   for (const PointLayer& layer : scene.layers) {
     if (layer.points.empty()) continue;

@@ -30,7 +30,7 @@ bool Truth(double x, double y) { return std::abs(y) < 0.02 || (x > 0.05 && std::
 struct Fixture {
   Scan scan;
   PerceptionResult result;
-  std::vector<double> truth;
+  std::vector<std::uint8_t> truth;
 };
 
 Fixture MakeScene() {
@@ -55,7 +55,7 @@ Fixture MakeScene() {
   r.grid.rows = rows;
   r.descriptor_image = cv::Mat(rows, cols, CV_32F, cv::Scalar(std::nanf("")));
   r.mask = cv::Mat::zeros(rows, cols, CV_8U);
-  std::vector<double> truth;
+  std::vector<std::uint8_t> truth;
   for (int i = 0; i < 120; ++i) {
     for (int j = 0; j < 80; ++j) {
       const double x = -0.3 + (i + 0.5) * kPixel, y = -0.2 + (j + 0.5) * kPixel;
@@ -64,7 +64,7 @@ Fixture MakeScene() {
       const auto index = static_cast<std::uint32_t>(points.size());
       points.push_back((scan_from_board * Eigen::Vector3d(x, y, z)).cast<float>());
       colors.push_back(garment ? kRed : Rgb{170, 180, 195});
-      truth.push_back(garment && Truth(x, y) ? 1.0 : 0.0);
+      truth.push_back(garment && Truth(x, y) ? 1 : 0);
       if (z < 0.01) r.plane_inliers.push_back(index);
       if (!garment) continue;
       r.garment.push_back(index);
@@ -288,7 +288,7 @@ TEST(RenderFigures, LabelsShowThreeClassesWhereExpected) {
 }
 
 TEST(RenderFigures, LabelsRejectAWrongLength) {
-  const std::vector<double> short_truth(10, 0.0);
+  const std::vector<std::uint8_t> short_truth(10, 0);
   try {
     RenderLabels(Scene().scan, Scene().result, short_truth, Small());
     FAIL() << "expected an Error";

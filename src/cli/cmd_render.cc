@@ -1,11 +1,222 @@
-// Placeholder until its module lands; replaced by the module owner.
+// ironkit render: one figure, off-screen (VTK on OSMesa; no X display, no Xvfb).
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/perceive_output.h"
+#include "core/check.h"
+#include "core/log.h"
+#include "core/threads.h"
+#include "core/timer.h"
+#include "eval/dataset.h"
+#include "io/scan_io.h"
+#include "perception/detectors.h"
+#include "perception/options_json.h"
+#include "perception/pipeline.h"
+#include "render/figures.h"
 
 namespace ironkit::cli {
-int RunRender(int, char**) {
-  std::fprintf(stderr, "ironkit render: not implemented yet\n");
-  return 2;
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json ReadJson(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw FileError(file, "cannot open (missing or unreadable)");
+  json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) throw FileError(file, "malformed JSON");
+  return j;
 }
+
+template <typename T>
+T Get(const json& j, const char* key, const std::string& file, T fallback) {
+  if (!j.contains(key)) return fallback;
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw FileError(file, std::string("key '") + key + "' has the wrong type");
+  }
+}
+
+render::LineChart ReadLineChart(const std::string& file) {
+  const json j = ReadJson(file);
+  render::LineChart chart;
+  if (j.contains("trials")) {
+    chart = render::WrinklenessChart(Get<std::vector<std::vector<double>>>(j, "trials", file, {}));
+  } else {
+    if (!j.contains("series") || !j["series"].is_array())
+      throw FileError(file, "expected \"trials\" or \"series\" (see ironkit render --help)");
+    for (const json& s : j["series"]) {
+      render::Series series;
+      series.name = Get<std::string>(s, "name", file, "");
+      series.y = Get<std::vector<double>>(s, "y", file, {});
+      series.x = Get<std::vector<double>>(s, "x", file, {});
+      if (series.x.empty())
+        for (std::size_t i = 0; i < series.y.size(); ++i) series.x.push_back(static_cast<double>(i));
+      chart.series.push_back(std::move(series));
+    }
+  }
+  chart.title = Get<std::string>(j, "title", file, chart.title);
+  chart.x_label = Get<std::string>(j, "x_label", file, chart.x_label);
+  chart.y_label = Get<std::string>(j, "y_label", file, chart.y_label);
+  return chart;
+}
+
+render::BarChart ReadBarChart(const std::string& file) {
+  const json j = ReadJson(file);
+  render::BarChart chart;
+  chart.title = Get<std::string>(j, "title", file, "");
+  chart.x_label = Get<std::string>(j, "x_label", file, "");
+  chart.y_label = Get<std::string>(j, "y_label", file, "");
+  chart.categories = Get<std::vector<std::string>>(j, "categories", file, {});
+  if (!j.contains("series") || !j["series"].is_array())
+    throw FileError(file, "expected \"categories\" and \"series\" (see ironkit render --help)");
+  for (const json& s : j["series"])
+    chart.series.push_back({Get<std::string>(s, "name", file, ""),
+                            Get<std::vector<double>>(s, "values", file, {})});
+  return chart;
+}
+
+void ParseSize(const std::string& text, render::FigureOptions* options) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
+    throw Error("--size expects WxH, e.g. 1280x960, got '" + text + "'");
+  options->width = w;
+  options->height = h;
+}
+
+}  // namespace
+
+int RunRender(int argc, char** argv) {
+  CLI::App app{
+      "Render one figure off-screen (VTK on an OSMesa context: no X display, no Xvfb).\n"
+      "INPUT is a scan (.ply/.pcd; the perception runs on it with the flags below), a directory\n"
+      "written by `ironkit perceive` (its result.json names the input scan and the options: the\n"
+      "perception is re-run with them, deterministically), or, for the charts, a JSON file:\n"
+      "  wrinkleness: {\"trials\": [[w0, w1, ...], ...]} (paper Fig. 5) or\n"
+      "               {\"title\", \"x_label\", \"y_label\", \"series\": [{\"name\", \"x\", \"y\"}]}\n"
+      "  bars:        {\"title\", \"x_label\", \"y_label\", \"categories\": [...],\n"
+      "                \"series\": [{\"name\", \"values\": [...]}]} (e.g. JSI or time per descriptor)\n"
+      "Figures: scene (coloured scan, Fig. 2a), plane (board-plane inliers, 2b), garment (2c),\n"
+      "wild3d (garment coloured by the descriptor), wild2d (Fig. 3: region, skeleton, path with\n"
+      "start blue / end green), labels (TP/FP/FN vs ground truth from NAME.labels.txt,\n"
+      "NAME.labels.png or the vertex property 'label'), wrinkleness, bars.\n"
+      "The format follows the extension of -o (png, jpg, tif, exr). Exit: 0 ok, 1 error, 2 usage.",
+      "ironkit render"};
+  std::string input, figure, output, size = "1280x960", view = "auto", title, range, detector, config,
+                                      up, label_field = "label";
+  std::vector<std::string> settings;
+  double point_size = 0.0;
+  int threads = 0;
+  bool quiet = false, progress = false;
+  app.add_option("INPUT", input, "scan file, perceive output directory, or chart JSON")->required();
+  app.add_option("--figure", figure,
+                 "scene, plane, garment, wild3d, wild2d, labels, wrinkleness, bars")
+      ->required();
+  app.add_option("-o,--output", output, "image file to write (png, jpg, tif, exr)")->required();
+  app.add_option("--size", size, "image size WxH in pixels (default 1280x960)");
+  app.add_option("--view", view, "camera of 3D figures: auto (the figure's own), top (board-aligned), oblique")
+      ->check(CLI::IsMember({"auto", "top", "oblique"}));
+  app.add_option("--title", title, "figure title (default: the figure's own)");
+  app.add_option("--point-size", point_size, "point size in pixels (default 0 = from the point density)");
+  app.add_option("--range", range, "colour range LO,HI of wild3d/wild2d (default: the data's)");
+  app.add_option("--detector", detector, "wrinkle detector when INPUT is a scan (default wild)");
+  app.add_option("--config", config, "perception options JSON when INPUT is a scan");
+  app.add_option("--set", settings, "override one perception option, e.g. --set region.lower_threshold=0.3");
+  app.add_option("--up", up, "up axis of the scan frame, e.g. 0,-1,0 (default 0,0,1)");
+  app.add_option("--label-field", label_field, "vertex property with ground-truth labels (default label)");
+  app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_flag("-q,--quiet", quiet, "only errors on stderr");
+  app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (quiet) log::SetLevel(log::Level::kQuiet);
+  if (progress) log::SetProgress(true);
+  if (threads > 0) SetDefaultThreads(threads);
+
+  render::FigureOptions options;
+  ParseSize(size, &options);
+  options.view = view == "top" ? render::View::kTop
+                 : view == "oblique" ? render::View::kOblique : render::View::kAuto;
+  options.title = title;
+  options.point_size_px = point_size;
+  if (!range.empty()) {
+    char comma = 0;
+    if (std::sscanf(range.c_str(), "%lf%c%lf", &options.value_min, &comma, &options.value_max) != 3 ||
+        comma != ',')
+      throw Error("--range expects LO,HI, e.g. 0,1, got '" + range + "'");
+  }
+  options.Check();
+
+  Timer timer;
+  cv::Mat image;
+  if (figure == "wrinkleness" || figure == "bars") {
+    image = figure == "bars" ? render::RenderBarChart(ReadBarChart(input), options)
+                             : render::RenderLineChart(ReadLineChart(input), options);
+  } else if (render::IsScanFigure(figure)) {
+    std::string scan_path = input;
+    PerceptionOptions perception;
+    if (fs::is_directory(input)) {
+      const std::string result_file = (fs::path(input) / "result.json").string();
+      const json j = ReadJson(result_file);
+      scan_path = Get<std::string>(j, "input", result_file, "");
+      if (scan_path.empty() || !fs::exists(scan_path))
+        throw FileError(result_file, "its input scan '" + scan_path + "' does not exist");
+      const std::string name = Get<std::string>(j, "detector", result_file, "wild");
+      try {
+        perception = FromJson(j.contains("options") ? j["options"] : json::object(), DefaultOptionsFor(name));
+      } catch (const Error& e) {
+        throw FileError(result_file, e.what());
+      }
+      if (threads > 0) perception.threads = threads;
+    } else {
+      perception = LoadPerceptionOptions(detector, config, settings, "", up, threads);
+    }
+    const Scan scan = ReadScan(scan_path);
+    log::Progress("[render] load " + std::to_string(timer.Seconds()) + " s (" + std::to_string(scan.size()) +
+                  " points)");
+    Timer perceive_timer;
+    const PerceptionResult result = RunPerception(scan, perception);
+    log::Progress("[render] perception " + std::to_string(perceive_timer.Seconds()) + " s: " +
+                  result.BriefReport());
+    std::vector<std::uint8_t> truth;
+    if (figure == "labels") {
+      eval::DatasetScan entry;
+      entry.name = fs::path(scan_path).stem().string();
+      entry.path = scan_path;
+      eval::LabelOptions label_options;
+      label_options.field = label_field;
+      const eval::Labels labels = eval::LoadLabels(scan, entry, label_options);
+      if (labels.status != eval::LabelStatus::kOk)
+        throw FileError(scan_path, "no usable ground-truth labels for figure 'labels' (" +
+                                       std::string(eval::ToString(labels.status)) +
+                                       (labels.message.empty() ? "" : ": " + labels.message) + ")");
+      truth = labels.per_vertex;
+    }
+    Timer render_timer;
+    image = render::RenderScanFigure(figure, scan, result, figure == "labels" ? &truth : nullptr, options);
+    log::Progress("[render] " + figure + " " + std::to_string(render_timer.Seconds()) + " s");
+  } else {
+    std::fprintf(stderr,
+                 "ironkit render: unknown figure '%s' (scene, plane, garment, wild3d, wild2d, labels, "
+                 "wrinkleness, bars)\n",
+                 figure.c_str());
+    return 2;
+  }
+  render::WriteFigure(output, image);
+  if (!quiet)
+    std::printf("%s: %s %dx%d (%.2f s)\n", output.c_str(), figure.c_str(), image.cols, image.rows,
+                timer.Seconds());
+  return 0;
+}
+
 }  // namespace ironkit::cli
