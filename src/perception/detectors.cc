@@ -1,6 +1,8 @@
 #include "perception/detectors.h"
 
 #include "core/check.h"
+#include "perception/detector_height.h"
+#include "perception/detector_shape_index.h"
 #include "perception/rsd.h"
 #include "perception/wild.h"
 
@@ -45,6 +47,8 @@ std::vector<DetectorInfo> MakeRegistry() {
     d.thresholds_source = "untuned placeholder";
     all.push_back(d);
   }
+  all.push_back(HeightDetector());      // perception/detector_height.cc
+  all.push_back(ShapeIndexDetector());  // perception/detector_shape_index.cc
   return all;
 }
 

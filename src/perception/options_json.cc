@@ -12,6 +12,9 @@ NLOHMANN_JSON_SERIALIZE_ENUM(SegmentationOptions::GarmentRule,
                              {{SegmentationOptions::GarmentRule::kHighestCentroid, "highest_centroid"},
                               {SegmentationOptions::GarmentRule::kCentralCentroid, "central_centroid"},
                               {SegmentationOptions::GarmentRule::kSmallest, "smallest"}})
+NLOHMANN_JSON_SERIALIZE_ENUM(SegmentationOptions::Features,
+                             {{SegmentationOptions::Features::kPaper, "paper"},
+                              {SegmentationOptions::Features::kColourHeight, "colour_height"}})
 NLOHMANN_JSON_SERIALIZE_ENUM(ProjectionOptions::Aggregate, {{ProjectionOptions::Aggregate::kZBuffer, "zbuffer"},
                                                             {ProjectionOptions::Aggregate::kMean, "mean"}})
 NLOHMANN_JSON_SERIALIZE_ENUM(RegionOptions::Normalization, {{RegionOptions::Normalization::kMinMax, "minmax"},
@@ -31,6 +34,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("plane.stop_remaining_fraction", o.plane.stop_remaining_fraction);
   f("plane.max_planes", o.plane.max_planes);
   f("plane.min_inliers", o.plane.min_inliers);
+  f("plane.min_inlier_fraction", o.plane.min_inlier_fraction);
   f("plane.max_iterations", o.plane.max_iterations);
   f("plane.voxel_size", o.plane.voxel_size);
   f("plane.choice", o.plane.choice);
@@ -42,6 +46,11 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("segmentation.max_iterations", o.segmentation.max_iterations);
   f("segmentation.random_seed", o.segmentation.random_seed);
   f("segmentation.rule", o.segmentation.rule);
+  f("segmentation.features", o.segmentation.features);
+  f("segmentation.height_scale", o.segmentation.height_scale);
+  f("segmentation.height_cap", o.segmentation.height_cap);
+  f("segmentation.include_overhang", o.segmentation.include_overhang);
+  f("segmentation.overhang_depth", o.segmentation.overhang_depth);
   f("segmentation.min_height", o.segmentation.min_height);
   f("segmentation.cluster_tolerance", o.segmentation.cluster_tolerance);
   f("segmentation.min_cluster_size", o.segmentation.min_cluster_size);
@@ -52,6 +61,11 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("rsd.radius", o.rsd.radius);
   f("rsd.plane_radius", o.rsd.plane_radius);
   f("rsd.subdivisions", o.rsd.subdivisions);
+  f("height.base_diameter", o.height.base_diameter);
+  f("height.base_smoothing", o.height.base_smoothing);
+  f("height.relief_smoothing", o.height.relief_smoothing);
+  f("height.seed_height", o.height.seed_height);
+  f("height.extent_fraction", o.height.extent_fraction);
   f("projection.pixel_size", o.projection.pixel_size);
   f("projection.aggregate", o.projection.aggregate);
   f("region.dilation_size_px", o.region.dilation_size_px);

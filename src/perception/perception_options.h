@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "perception/detector_height.h"
 #include "perception/normals.h"
 #include "perception/plane.h"
 #include "perception/rsd.h"
@@ -65,6 +66,7 @@ struct PerceptionOptions {
   NormalOptions normals;
   WildOptions wild;
   RsdOptions rsd;
+  HeightDetectorOptions height;  // detector "height" (beyond the paper)
   ProjectionOptions projection;
   RegionOptions region;
   PathOptions path;

@@ -23,6 +23,7 @@ void PerceptionOptions::Check() const {
   normals.Check();
   wild.Check();
   rsd.Check();
+  height.Check();
   projection.Check();
   region.Check();
   path.Check();

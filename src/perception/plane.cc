@@ -19,6 +19,7 @@ void PlaneOptions::Check() const {
   IRONKIT_CHECK_OPTION(stop_remaining_fraction >= 0 && stop_remaining_fraction < 1, "plane.stop_remaining_fraction", stop_remaining_fraction, "in [0, 1)");
   IRONKIT_CHECK_OPTION(max_planes >= 1, "plane.max_planes", max_planes, ">= 1");
   IRONKIT_CHECK_OPTION(min_inliers >= 3, "plane.min_inliers", min_inliers, ">= 3");
+  IRONKIT_CHECK_OPTION(min_inlier_fraction >= 0 && min_inlier_fraction < 1, "plane.min_inlier_fraction", min_inlier_fraction, "in [0, 1)");
   IRONKIT_CHECK_OPTION(max_iterations >= 1, "plane.max_iterations", max_iterations, ">= 1");
   IRONKIT_CHECK_OPTION(voxel_size >= 0, "plane.voxel_size", voxel_size, ">= 0 (0 = no downsampling)");
 }
@@ -39,7 +40,9 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
   }
   // The voxel grid shrinks the cloud; scale the inlier floor with it.
   const double shrink = static_cast<double>(work->size()) / std::max<std::size_t>(1, points.size());
-  const int min_inliers_work = std::max(3, static_cast<int>(options.min_inliers * shrink));
+  const int min_inliers_work =
+      std::max({3, static_cast<int>(options.min_inliers * shrink),
+                static_cast<int>(options.min_inlier_fraction * static_cast<double>(work->size()))});
 
   // Repeated extraction (authors' code): only planes whose normal is within
   // acos(min_up_alignment) of the up axis are accepted by the perpendicular-plane model, which

@@ -25,6 +25,10 @@ struct PlaneOptions {
   // A plane needs at least this many inliers to count (a board seen by KinectFusion has
   // tens of thousands; this rejects specks).
   int min_inliers = 500;
+  // ... and at least this fraction of the cloud: after the board is extracted, RANSAC keeps
+  // finding small "planes" (the board's nose, drooping cloth, legs) that may lie higher than
+  // the board and would win the highest-plane rule.
+  double min_inlier_fraction = 0.05;
   int max_iterations = 1000;  // RANSAC iterations per extracted plane
   // RANSAC runs on a voxel-downsampled copy (authors: 1 cm) for speed; the final inliers are
   // taken on the full cloud with distance_threshold.

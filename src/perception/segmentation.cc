@@ -1,5 +1,7 @@
 #include "perception/segmentation.h"
 
+#include <opencv2/imgproc.hpp>
+
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 
@@ -20,6 +22,8 @@ void SegmentationOptions::Check() const {
   IRONKIT_CHECK_OPTION(attempts >= 1, "segmentation.attempts", attempts, ">= 1");
   IRONKIT_CHECK_OPTION(max_iterations >= 1, "segmentation.max_iterations", max_iterations, ">= 1");
   IRONKIT_CHECK_OPTION(cluster_tolerance > 0, "segmentation.cluster_tolerance", cluster_tolerance, "> 0");
+  IRONKIT_CHECK_OPTION(height_scale > 0, "segmentation.height_scale", height_scale, "> 0");
+  IRONKIT_CHECK_OPTION(height_cap > 0, "segmentation.height_cap", height_cap, "> 0");
   IRONKIT_CHECK_OPTION(min_cluster_size >= 1, "segmentation.min_cluster_size", min_cluster_size, ">= 1");
 }
 
@@ -49,6 +53,50 @@ std::vector<std::uint32_t> LargestEuclideanCluster(const std::vector<Vec3f>& poi
   return out;
 }
 
+namespace {
+
+// Adds the candidates that fall into holes of the garment's top-view mask (5 mm cells):
+// specks of the cloth that k-means gave to the board (shading, print, sensor colour noise).
+std::vector<std::uint32_t> FillMaskHoles(const std::vector<Vec3f>& points_board,
+                                         const std::vector<std::uint32_t>& candidates,
+                                         const std::vector<std::uint32_t>& garment) {
+  constexpr double kCell = 0.005;
+  float xmin = 1e30f, ymin = 1e30f, xmax = -1e30f, ymax = -1e30f;
+  for (std::uint32_t i : garment) {
+    xmin = std::min(xmin, points_board[i].x());
+    xmax = std::max(xmax, points_board[i].x());
+    ymin = std::min(ymin, points_board[i].y());
+    ymax = std::max(ymax, points_board[i].y());
+  }
+  const int cols = static_cast<int>((xmax - xmin) / kCell) + 3, rows = static_cast<int>((ymax - ymin) / kCell) + 3;
+  if (static_cast<long long>(cols) * rows > 50000000LL) return garment;
+  const auto cell = [&](const Vec3f& p) {
+    return cv::Point(static_cast<int>((p.x() - xmin) / kCell) + 1, static_cast<int>((p.y() - ymin) / kCell) + 1);
+  };
+  cv::Mat mask = cv::Mat::zeros(rows, cols, CV_8U);
+  for (std::uint32_t i : garment) mask.at<std::uint8_t>(cell(points_board[i])) = 255;
+  // Close one-cell gaps of the sampling first, then fill everything inside the outer contours.
+  cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::Mat filled = cv::Mat::zeros(rows, cols, CV_8U);
+  cv::drawContours(filled, contours, -1, cv::Scalar(255), cv::FILLED);
+  std::vector<char> in_garment(points_board.size(), 0);
+  for (std::uint32_t i : garment) in_garment[i] = 1;
+  std::vector<std::uint32_t> out = garment;
+  for (std::uint32_t i : candidates) {
+    if (in_garment[i]) continue;
+    const cv::Point c = cell(points_board[i]);
+    if (c.x < 0 || c.y < 0 || c.x >= cols || c.y >= rows) continue;
+    // Only holes: a cell inside the filled outline that the garment itself did not cover.
+    if (filled.at<std::uint8_t>(c) && !mask.at<std::uint8_t>(c)) out.push_back(i);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
 SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const std::vector<Rgb>& colors,
                                   const std::vector<std::uint32_t>& candidates,
                                   const SegmentationOptions& options) {
@@ -60,9 +108,10 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   if (candidates.size() < static_cast<std::size_t>(std::max(options.clusters, options.min_cluster_size)))
     return result;
 
-  // Features: x, y, z min-max normalised over the candidates (authors), then h, s, v.
-  const int hue_cols = options.hue_as_circle ? 2 : 1;
-  Eigen::MatrixXd f(static_cast<Eigen::Index>(candidates.size()), 3 + hue_cols + 2);
+  const bool paper = options.features == SegmentationOptions::Features::kPaper;
+  const int hue_cols = (options.hue_as_circle || !paper) ? 2 : 1;
+  const int spatial_cols = paper ? 3 : 1;
+  Eigen::MatrixXd f(static_cast<Eigen::Index>(candidates.size()), spatial_cols + hue_cols + 2);
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = Eigen::Vector3d::Constant(-1e30);
   for (std::uint32_t i : candidates) {
     lo = lo.cwiseMin(points_board[i].cast<double>());
@@ -71,18 +120,26 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   const Eigen::Vector3d span = (hi - lo).cwiseMax(1e-9);
   for (std::size_t r = 0; r < candidates.size(); ++r) {
     const std::uint32_t i = candidates[r];
-    const Eigen::Vector3d p = (points_board[i].cast<double>() - lo).cwiseQuotient(span);
     const auto hsv = RgbToHsv(colors[i]);
     const auto row = static_cast<Eigen::Index>(r);
-    f.block<1, 3>(row, 0) = options.spatial_weight * p.transpose();
-    int c = 3;
-    if (options.hue_as_circle) {
+    int c = 0;
+    if (paper) {
+      // x, y, z min-max normalised over the candidates (authors), then h, s, v.
+      const Eigen::Vector3d p = (points_board[i].cast<double>() - lo).cwiseQuotient(span);
+      f.block<1, 3>(row, 0) = options.spatial_weight * p.transpose();
+      c = 3;
+    } else {
+      const double z = std::clamp<double>(points_board[i].z(), 0.0, options.height_cap);
+      f(row, c++) = options.spatial_weight * z / options.height_scale;
+    }
+    if (hue_cols == 2) {
       f(row, c++) = options.colour_weight * hsv[1] * std::cos(2 * M_PI * hsv[0]);
       f(row, c++) = options.colour_weight * hsv[1] * std::sin(2 * M_PI * hsv[0]);
     } else {
       f(row, c++) = options.colour_weight * hsv[0];
     }
-    f(row, c++) = options.colour_weight * hsv[1];
+    if (paper) f(row, c++) = options.colour_weight * hsv[1];
+    else f(row, c++) = 0.0;  // saturation is already the cone radius
     f(row, c++) = options.colour_weight * hsv[2];
   }
   KMeansOptions km;
@@ -126,6 +183,36 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     if (clusters.labels[r] == garment) members.push_back(candidates[r]);
   result.garment = LargestEuclideanCluster(points_board, members, options.cluster_tolerance,
                                            options.min_cluster_size);
+  if (!paper && !result.garment.empty()) result.garment = FillMaskHoles(points_board, candidates, result.garment);
+  if (!paper && options.include_overhang && !result.garment.empty()) {
+    // Colour centres (HSV cone) per cluster, then the colour-matching points below the board.
+    const auto cone = [&](std::uint32_t i) {
+      const auto hsv = RgbToHsv(colors[i]);
+      return Eigen::Vector3d(hsv[1] * std::cos(2 * M_PI * hsv[0]), hsv[1] * std::sin(2 * M_PI * hsv[0]), hsv[2]);
+    };
+    std::vector<Eigen::Vector3d> centre(options.clusters, Eigen::Vector3d::Zero());
+    std::vector<double> n(options.clusters, 0.0);
+    for (std::size_t r = 0; r < candidates.size(); ++r) {
+      centre[clusters.labels[r]] += cone(candidates[r]);
+      n[clusters.labels[r]] += 1;
+    }
+    for (int c = 0; c < options.clusters; ++c)
+      if (n[c] > 0) centre[c] /= n[c];
+    std::vector<std::uint32_t> grown = result.garment;
+    for (std::size_t i = 0; i < points_board.size(); ++i) {
+      const float z = points_board[i].z();
+      if (z >= options.min_height || z < -options.overhang_depth) continue;
+      const Eigen::Vector3d c = cone(static_cast<std::uint32_t>(i));
+      int nearest = 0;
+      for (int k = 1; k < options.clusters; ++k)
+        if ((c - centre[k]).squaredNorm() < (c - centre[nearest]).squaredNorm()) nearest = k;
+      if (nearest == garment) grown.push_back(static_cast<std::uint32_t>(i));
+    }
+    if (grown.size() > result.garment.size()) {
+      std::sort(grown.begin(), grown.end());
+      result.garment = LargestEuclideanCluster(points_board, grown, options.cluster_tolerance, options.min_cluster_size);
+    }
+  }
   return result;
 }
 

@@ -27,6 +27,20 @@ struct SegmentationOptions {
   // centroid; kSmallest = fewer points (a rule that fails when the garment covers the board).
   enum class GarmentRule { kHighestCentroid, kCentralCentroid, kSmallest } rule =
       GarmentRule::kHighestCentroid;
+  // Feature set. kPaper: (x, y, z, h, s, v) as above. kColourHeight (beyond the paper; see
+  // issue 7's failure list: boards split on hue noise, spatial splits of large boards):
+  // colour as the HSV cone (s cos h, s sin h, v), which gives greys no hue, plus the height
+  // above the board min(z, height_cap) / height_scale, because the garment lies ON the board;
+  // no x, y. Holes of the garment's top-view mask are then filled with the board-cluster
+  // points inside them (shading or print specks on the cloth).
+  enum class Features { kPaper, kColourHeight } features = Features::kColourHeight;
+  double height_scale = 0.008;  // m; kColourHeight: height feature unit (tuned on datasets/tune: 0.004 split a tilted garment)
+  double height_cap = 0.006;    // m; heights above are capped so tall wrinkles are not a cluster
+  // kColourHeight only: the cloth hanging over the board's edges is garment too. Points
+  // below the board (down to overhang_depth) whose colour is nearer the garment cluster's
+  // than any other cluster's, and that connect to the garment (cluster_tolerance), are added.
+  bool include_overhang = true;
+  double overhang_depth = 0.4;  // m below the board plane
   // Points kept for segmentation: board-frame height >= min_height (authors: -0.01 m).
   double min_height = -0.01;
   // Euclidean cleanup (authors): tolerance 5 mm, clusters of >= 100 points, keep largest.

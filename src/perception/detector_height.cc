@@ -1,0 +1,118 @@
+#include "perception/detector_height.h"
+
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "core/check.h"
+#include "perception/detectors.h"
+
+namespace ironkit {
+
+void HeightDetectorOptions::Check() const {
+  IRONKIT_CHECK_OPTION(base_diameter > 0, "height.base_diameter", base_diameter, "> 0");
+  IRONKIT_CHECK_OPTION(base_smoothing >= 0, "height.base_smoothing", base_smoothing, ">= 0");
+  IRONKIT_CHECK_OPTION(relief_smoothing >= 0, "height.relief_smoothing", relief_smoothing, ">= 0");
+  IRONKIT_CHECK_OPTION(seed_height > 0, "height.seed_height", seed_height, "> 0");
+  IRONKIT_CHECK_OPTION(extent_fraction > 0 && extent_fraction < 1, "height.extent_fraction", extent_fraction, "in (0, 1)");
+}
+
+namespace {
+
+constexpr float kBig = 1e6f;
+
+cv::Mat Disc(double diameter_m, double pixel_size) {
+  const int d = std::max(3, static_cast<int>(std::lround(diameter_m / pixel_size)) | 1);
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, {d, d});
+}
+
+void Smooth(cv::Mat& img, double sigma_m, double pixel_size) {
+  if (sigma_m <= 0) return;
+  cv::GaussianBlur(img, img, {0, 0}, sigma_m / pixel_size, 0, cv::BORDER_REPLICATE);
+}
+
+}  // namespace
+
+cv::Mat ReliefImage(const cv::Mat& height_in, const cv::Mat& mask, double pixel_size,
+                    const HeightDetectorOptions& options) {
+  options.Check();
+  // Fill empty garment pixels from their neighbours (grey dilation = local max, a few rounds),
+  // so holes of the scan do not open pits in the base.
+  cv::Mat height = height_in.clone();
+  cv::Mat known = (height == height) & (mask > 0);  // NaN != NaN
+  for (int round = 0; round < 4 && cv::countNonZero((mask > 0) & ~known) > 0; ++round) {
+    cv::Mat tmp = height.clone();
+    tmp.setTo(-kBig, ~known);
+    cv::Mat grown;
+    cv::dilate(tmp, grown, cv::Mat());
+    cv::Mat fill = (mask > 0) & ~known & (grown > -kBig / 2);
+    grown.copyTo(height, fill);
+    known |= fill;
+  }
+  // Opening = erosion then dilation; outside the garment must not pull the base down.
+  cv::Mat work = height.clone();
+  work.setTo(kBig, ~known);
+  cv::Mat eroded, base;
+  cv::erode(work, eroded, Disc(options.base_diameter, pixel_size), {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(kBig));
+  eroded.setTo(-kBig, ~known | (eroded > kBig / 2));
+  cv::dilate(eroded, base, Disc(options.base_diameter, pixel_size), {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(-kBig));
+  // Where the opening is undefined (garment narrower than the disc), fall back to the
+  // pixel's own height: relief 0, never a wrinkle.
+  cv::Mat undefined = base < -kBig / 2;
+  height.copyTo(base, undefined);
+  base.setTo(0, ~known);
+  Smooth(base, options.base_smoothing, pixel_size);
+  cv::Mat relief = height - base;
+  relief.setTo(0, ~known);
+  Smooth(relief, options.relief_smoothing, pixel_size);
+  relief.setTo(std::numeric_limits<float>::quiet_NaN(), ~known);
+  return relief;
+}
+
+cv::Mat HysteresisRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const HeightDetectorOptions& options) {
+  options.Check();
+  cv::Mat valid = (relief == relief) & (inner_mask > 0);
+  cv::Mat r = relief.clone();
+  r.setTo(0, ~valid);
+  // Candidate extents: everything above the lowest possible extent threshold.
+  const double low = options.extent_fraction * options.seed_height;
+  cv::Mat loose = (r >= low) & valid;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(loose, labels, stats, centroids, 8, CV_32S);
+  std::vector<float> peak(n, 0.0f);
+  for (int y = 0; y < r.rows; ++y)
+    for (int x = 0; x < r.cols; ++x) {
+      const int l = labels.at<int>(y, x);
+      if (l > 0) peak[l] = std::max(peak[l], r.at<float>(y, x));
+    }
+  cv::Mat region = cv::Mat::zeros(r.size(), CV_8U);
+  for (int y = 0; y < r.rows; ++y)
+    for (int x = 0; x < r.cols; ++x) {
+      const int l = labels.at<int>(y, x);
+      if (l > 0 && peak[l] >= options.seed_height && r.at<float>(y, x) >= options.extent_fraction * peak[l])
+        region.at<std::uint8_t>(y, x) = 255;
+    }
+  return region;
+}
+
+DetectorInfo HeightDetector() {
+  DetectorInfo d;
+  d.name = "height";
+  d.description = "relief above the locally flat cloth (opening of the top-view height map), "
+                  "per-wrinkle hysteresis: seed >= 4 mm, extent >= 0.3 x peak";
+  d.compute = [](const DetectorInput& in) {
+    std::vector<float> z(in.points_board.size());
+    for (std::size_t i = 0; i < z.size(); ++i) z[i] = in.points_board[i].z();
+    return z;
+  };
+  d.thresholds_source = "absolute heights; extent_fraction tuned on datasets/tune";
+  d.region = [](const DetectorImageInput& in, cv::Mat* shown) {
+    const HeightDetectorOptions& o = in.options.height;
+    const cv::Mat relief = ReliefImage(in.projection.height, in.projection.mask, in.projection.grid.pixel_size, o);
+    if (shown) *shown = relief;
+    return HysteresisRegion(relief, in.inner_mask, o);
+  };
+  return d;
+}
+
+}  // namespace ironkit

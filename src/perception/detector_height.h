@@ -1,0 +1,42 @@
+// "height": a wrinkle detector beyond the paper, designed from the failure modes of WiLD's
+// min-max thresholds (issue 7): it measures what a person sees as a wrinkle, the cloth's
+// height above the locally flat cloth, on an absolute (metric) scale that does not depend on
+// the scan's extremes.
+//   1. top-view height map (highest point per pixel), holes filled from their neighbours;
+//   2. base surface = morphological opening with a disc wider than a wrinkle (the lower
+//      envelope: ridges narrower than the disc vanish, the board's curvature and tilt stay),
+//      then Gaussian-smoothed;
+//   3. relief = height - base;
+//   4. hysteresis per wrinkle: a blob exists where relief >= seed_height (absolute: flat cloth
+//      and sensor noise never reach it, so wrinkleness is exactly 0 on flat garments); its
+//      extent is the connected region where relief >= extent_fraction x the blob's peak, which
+//      follows the visible wrinkle whatever its height or width (narrow, wide, shallow, bent).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace ironkit {
+
+struct DetectorInfo;
+
+struct HeightDetectorOptions {
+  // Disc diameter of the opening: wider than the widest wrinkle expected (synthetic and real
+  // shirt wrinkles are 2-6 cm wide), narrower than the garment.
+  double base_diameter = 0.10;  // m
+  double base_smoothing = 0.01;  // m, Gaussian sigma applied to the base
+  double relief_smoothing = 0.004;  // m, Gaussian sigma on the relief (sensor noise)
+  double seed_height = 0.004;   // m; a wrinkle must rise at least this much above the cloth
+  double extent_fraction = 0.3;  // of each blob's peak relief; tuned on datasets/tune
+  void Check() const;
+};
+
+// Relief image (CV_32F, m; NaN outside mask) of a height map (CV_32F, NaN where empty).
+cv::Mat ReliefImage(const cv::Mat& height, const cv::Mat& mask, double pixel_size,
+                    const HeightDetectorOptions& options);
+
+// Wrinkle region (CV_8U 0/255) from a relief image, inside inner_mask.
+cv::Mat HysteresisRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const HeightDetectorOptions& options);
+
+DetectorInfo HeightDetector();
+
+}  // namespace ironkit
