@@ -202,6 +202,27 @@ TEST(SynthScene, FramesOfTheHeadAndTheScan) {
   EXPECT_NEAR(std::acos(d_pan.dot(d)) * 180 / kPi, 10 * std::cos(45 * kPi / 180), 0.5);
 }
 
+TEST(SynthScene, PlaceRobotMovesTheRobotAndItsCamera) {
+  Scene s = MakeScene(SceneOptions{});
+  const double far_y = s.robot_from_board.inverse().translation().y();
+  RobotPlacement closer;
+  closer.head_tilt_deg = 62.0;
+  closer.target_board = Vec2d(-0.05, 0.02);
+  PlaceRobot(closer, &s);
+  const Eigen::Isometry3d board_from_robot = s.robot_from_board.inverse();
+  EXPECT_GT(board_from_robot.translation().y(), far_y + 0.2);  // nearer the board
+  EXPECT_NEAR(board_from_robot.translation().z(), closer.waist_above_board, 1e-12);
+  const Eigen::Isometry3d board_from_scan = s.BoardFromScan();
+  const Vec3d o = board_from_scan.translation(), d = board_from_scan.rotation().col(2);
+  const Vec3d hit = o - (o.z() / d.z()) * d;
+  EXPECT_NEAR(hit.x(), -0.05, 1e-9);
+  EXPECT_NEAR(hit.y(), 0.02, 1e-9);
+  const double t = 62.0 * kPi / 180.0;
+  EXPECT_TRUE(s.UpInScan().isApprox(Vec3d(0, -std::cos(t), -std::sin(t)), 1e-9)) << s.UpInScan().transpose();
+  closer.head_tilt_deg = 95;
+  EXPECT_THROW(PlaceRobot(closer, &s), Error);
+}
+
 TEST(SynthScene, DeterministicForASeedAndDifferentAcrossSeeds) {
   SceneOptions a;
   a.preset = "mixed";

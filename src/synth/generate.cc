@@ -151,6 +151,31 @@ ScannerOptions PresetScannerOptions(const std::string& preset) {
   return o;
 }
 
+void PlaceRobot(const RobotPlacement& placement, Scene* scene) {
+  IRONKIT_CHECK(scene != nullptr, "PlaceRobot: scene must not be null");
+  IRONKIT_CHECK_OPTION(placement.head_tilt_deg > 5 && placement.head_tilt_deg < 89,
+                       "RobotPlacement.head_tilt_deg", placement.head_tilt_deg, "in (5, 89) deg");
+  // TEO's trunk turned 45 deg (AxialTrunk), head pan -45 deg (the authors' setting), so the
+  // camera looks straight ahead of the waist, down at the board. The robot stands on the
+  // board's -y side facing +y (robot +x = board +y), placed so that the optical axis at the
+  // reference pose meets the board top at placement.target_board.
+  scene->head.tilt0_deg = placement.head_tilt_deg;
+  scene->head.robot_from_neck = Eigen::Isometry3d::Identity();
+  scene->head.robot_from_neck.translate(Vec3d(0, 0, 0.1932 + 0.435));
+  scene->head.robot_from_neck.rotate(Eigen::AngleAxisd(45.0 * kPi / 180.0, Vec3d::UnitZ()));
+  Eigen::Isometry3d robot_from_board = Eigen::Isometry3d::Identity();
+  robot_from_board.translate(Vec3d(0, 0, -placement.waist_above_board));
+  robot_from_board.rotate(Eigen::AngleAxisd(-0.5 * kPi, Vec3d::UnitZ()));
+  scene->robot_from_board = robot_from_board;
+  const Eigen::Isometry3d board_from_cam = scene->BoardFromScan();
+  const Vec3d o = board_from_cam.translation(), d = board_from_cam.rotation().col(2);
+  IRONKIT_CHECK(d.z() < -0.1, "PlaceRobot: head reference pose does not look down");
+  const Vec3d hit = o - (o.z() / d.z()) * d;
+  const Vec3d shift(placement.target_board.x() - hit.x(), placement.target_board.y() - hit.y(), 0.0);
+  robot_from_board.pretranslate(-(robot_from_board.rotation() * shift));  // move the robot
+  scene->robot_from_board = robot_from_board;
+}
+
 Scene MakeScene(const SceneOptions& options) {
   options.Check();
   std::uint64_t preset_hash = 1469598103934665603ull;  // FNV-1a of the preset name
@@ -321,25 +346,7 @@ Scene MakeScene(const SceneOptions& options) {
   for (std::size_t i = 0; i < cells; ++i)
     if (!g.wrinkle_id[i]) g.height[i] = g.flat[i];
 
-  // Robot and head: TEO's trunk turned 45 deg (AxialTrunk), head pan -45 deg, so the camera
-  // looks straight ahead of the waist, down at the board; the waist 0.10 m above the board top
-  // (assumed; TEO's waist is about 0.95 m above the floor). The robot stands on the board's -y
-  // side facing +y (robot +x = board +y), placed so that the optical axis at the reference
-  // pose meets the board top at (-0.12, 0): the middle of where garments lie.
-  scene.head.robot_from_neck = Eigen::Isometry3d::Identity();
-  scene.head.robot_from_neck.translate(Vec3d(0, 0, 0.1932 + 0.435));
-  scene.head.robot_from_neck.rotate(Eigen::AngleAxisd(45.0 * kPi / 180.0, Vec3d::UnitZ()));
-  Eigen::Isometry3d robot_from_board = Eigen::Isometry3d::Identity();
-  robot_from_board.translate(Vec3d(0, 0, -0.10));
-  robot_from_board.rotate(Eigen::AngleAxisd(-0.5 * kPi, Vec3d::UnitZ()));
-  scene.robot_from_board = robot_from_board;
-  const Eigen::Isometry3d board_from_cam = scene.BoardFromScan();
-  const Vec3d o = board_from_cam.translation(), d = board_from_cam.rotation().col(2);
-  IRONKIT_CHECK(d.z() < -0.1, "MakeScene: head reference pose does not look down");
-  const Vec3d hit = o - (o.z() / d.z()) * d;
-  const Vec3d shift(-0.12 - hit.x(), 0.0 - hit.y(), 0.0);  // move the robot by this (board)
-  robot_from_board.pretranslate(-(robot_from_board.rotation() * shift));
-  scene.robot_from_board = robot_from_board;
+  PlaceRobot(RobotPlacement{}, &scene);
   return scene;
 }
 

@@ -116,7 +116,9 @@ struct HeadModel {
   Eigen::Isometry3d robot_from_neck = Eigen::Isometry3d::Identity();
   double tilt_offset = 0.0325;                    // m, pan joint -> tilt joint (teo-right-arm.md)
   Vec3d camera_offset = Vec3d(0.06, 0.0, 0.09);   // m, tilt joint -> optical centre (assumed)
-  double pan0_deg = -45.0;   // reference pose (sweep centre, scan frame); robot looks right
+  // Reference pose (sweep centre = scan frame). With MakeScene's trunk turned 45 deg
+  // (robot_from_neck), pan -45 deg looks straight ahead of the waist.
+  double pan0_deg = -45.0;
   double tilt0_deg = 45.0;   // looking down at the board (up in scan ~ (0,-1,-1)/sqrt 2)
   // Camera (optical) frame in the robot frame at the given head angles.
   Eigen::Isometry3d RobotFromCamera(double pan_deg, double tilt_deg) const;
@@ -214,7 +216,20 @@ struct SceneOptions {
   int index = 0;           // scan number within the preset (its garment/wrinkle plan)
   void Check() const;      // @throws Error: unknown preset, index < 0
 };
-Scene MakeScene(const SceneOptions& options);
+Scene MakeScene(const SceneOptions& options);  // robot placed with RobotPlacement{}
+
+// Where the robot (and so its head camera) stands. The default reproduces the authors' view
+// (camera 45 deg down, up in scan = (0,-1,-1)/sqrt 2, ~1.1 m from the board): the waist ends
+// up at board (-0.12, -0.89, +0.10), which leaves the board's far half out of TEO's arm reach.
+// For the closed loop, a steeper head tilt brings the robot closer (about 62 deg: waist at
+// y ~ -0.45). The camera moves with the robot: scan frame, up axis and robot_from_scan follow.
+struct RobotPlacement {
+  double waist_above_board = 0.10;            // m, waist frame above the board top (assumed)
+  double head_tilt_deg = 45.0;                // reference tilt (sweep centre), down positive
+  Vec2d target_board = Vec2d(-0.12, 0.0);     // m, where the optical axis meets the board top
+};
+// Sets scene->head (tilt0) and scene->robot_from_board. @throws Error for a tilt out of (5, 89).
+void PlaceRobot(const RobotPlacement& placement, Scene* scene);
 
 // ---------------------------------------------------------------------------------------------
 // Scanner
