@@ -116,6 +116,20 @@ Block TableBlock(Table t) {
   return b;
 }
 
+// The scalar entries of a scan's dataset.json metadata ("garment=tshirt wrinkles=2 ..."):
+// matrices and lists stay in dataset.json.
+std::string MetadataSummary(const std::string& metadata_json) {
+  const json j = json::parse(metadata_json, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return "";
+  std::string out;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (it.key() == "file" || it.value().is_structured() || it.value().is_null()) continue;
+    const std::string v = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
+    out += (out.empty() ? "" : " ") + it.key() + "=" + v;
+  }
+  return out;
+}
+
 std::string ClaimStatement(const DatasetEval& eval) {
   auto w = eval.summary.find("wild"), r = eval.summary.find("rsd");
   if (w == eval.summary.end() || r == eval.summary.end())
@@ -192,7 +206,7 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
     const ScanEval& s = eval.scans[i];
     legend.rows.push_back({"#" + std::to_string(i + 1), s.entry.name, s.status,
                            s.evaluated ? std::to_string(s.labelled_points) : "-", s.label_source,
-                           s.entry.metadata_json == "{}" ? "" : s.entry.metadata_json});
+                           MetadataSummary(s.entry.metadata_json)});
   }
   doc.push_back(TableBlock(legend));
 

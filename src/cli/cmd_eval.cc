@@ -292,7 +292,6 @@ int RunEval(int argc, char** argv) {
       fs::create_directories(fig_dir, ec);
       run.figures = [&, fig_dir](const eval::DatasetScan& entry, const Scan& scan, const std::string& d,
                                  const PerceptionResult& result, const eval::Labels& labels) {
-        std::vector<double> truth(labels.per_vertex.begin(), labels.per_vertex.end());
         render::FigureOptions fo;
         fo.width = 640;
         fo.height = 480;
@@ -300,7 +299,7 @@ int RunEval(int argc, char** argv) {
         std::vector<std::string> files;
         try {
           for (const auto& [name, path] :
-               render::WriteScanFigures(scan, result, &truth, fig_dir, entry.name + "_" + d + "_", fo, figure_names))
+               render::WriteScanFigures(scan, result, &labels.per_vertex, fig_dir, entry.name + "_" + d + "_", fo, figure_names))
             files.push_back(path);
         } catch (const std::exception& e) {
           log::Warning(entry.name + " / " + d + ": figure failed: " + e.what());
