@@ -99,7 +99,7 @@ DetectorInfo HeightDetector() {
   DetectorInfo d;
   d.name = "height";
   d.description = "relief above the locally flat cloth (opening of the top-view height map), "
-                  "per-wrinkle hysteresis: seed >= 4 mm, extent >= 0.3 x peak";
+                  "per-wrinkle hysteresis: seed >= 5 mm, extent >= 0.4 x peak";
   d.compute = [](const DetectorInput& in) {
     std::vector<float> z(in.points_board.size());
     for (std::size_t i = 0; i < z.size(); ++i) z[i] = in.points_board[i].z();

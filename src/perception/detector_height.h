@@ -25,8 +25,11 @@ struct HeightDetectorOptions {
   double base_diameter = 0.10;  // m
   double base_smoothing = 0.01;  // m, Gaussian sigma applied to the base
   double relief_smoothing = 0.004;  // m, Gaussian sigma on the relief (sensor noise)
-  double seed_height = 0.004;   // m; a wrinkle must rise at least this much above the cloth
-  double extent_fraction = 0.3;  // of each blob's peak relief; tuned on datasets/tune
+  // m; a wrinkle must rise at least this much above the cloth. Tuned on datasets/tune
+  // (sweep 0.003-0.006: 0.003 lets sensor noise seed blobs, 0.004-0.006 is a plateau; the
+  // middle of the plateau is kept).
+  double seed_height = 0.005;
+  double extent_fraction = 0.4;  // of each blob's peak relief; tuned on datasets/tune (0.2-0.5 swept)
   void Check() const;
 };
 
