@@ -17,10 +17,12 @@ namespace {
 // the sphere than this is decided by the kd-tree's own float test.
 constexpr double kMargin = 1e-5;
 // Automatic cell size: aim at about this many points per occupied cell. Fewer points per
-// cell means fewer single-point tests at the sphere but more cells to classify; measured
-// on the dense 1M-point sheet and a KinectFusion-like scan with bench/neighbors_bench.cc.
-constexpr double kTargetPointsPerCell = 8.0;
-constexpr int kMaxCellsPerRadius = 16;
+// cell means fewer single-point tests at the sphere but more cells to classify and more
+// per-query-cell work; measured with bench/descriptor_bench.cc on the dense sheet (best 4-6
+// cells per radius) and on KinectFusion-like density and a synthetic scan (best 2).
+constexpr double kTargetPointsPerCell = 32.0;
+constexpr int kMinCellsPerRadius = 2;
+constexpr int kMaxCellsPerRadius = 6;
 // The (ix, iy) column table is dense: cap its size (the cell size grows when a cloud is
 // too wide for it; results stay exact, only slower).
 constexpr double kMaxColumns = 1 << 24;
@@ -44,7 +46,7 @@ int AutoCellsPerRadius(const std::vector<Vec3f>& points, double radius,
   const double per_r_cell = static_cast<double>(n) / occupied;
   // Points lie on surfaces: points per cell scale with the square of the cell size.
   const int s = static_cast<int>(std::lround(std::sqrt(per_r_cell / kTargetPointsPerCell)));
-  return std::clamp(s, 1, kMaxCellsPerRadius);
+  return std::clamp(s, kMinCellsPerRadius, kMaxCellsPerRadius);
 }
 
 }  // namespace

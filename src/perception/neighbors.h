@@ -169,10 +169,11 @@ inline double SumLanes(__m128 v) {
 //   Agg Rebase(const Agg& a, uint32_t from_cell, uint32_t to_cell) const;  // change origin
 //   void Add(Agg* a, const Agg& b) const;
 //   using Lanes = ...;                     // partial sums of single points (e.g. SIMD lanes)
-//   // Adds the points of cell c inside the ball of (qx, qy, qz) to `lanes`; query_cell holds
-//   // that point. Membership: BallMask4 / BallGrid::InBall. Returns the points visited.
-//   uint32_t AddPartial(Lanes* lanes, const BallGrid::Cell& c, float qx, float qy, float qz,
-//                       uint32_t query_cell) const;
+//   // Adds the points of sorted positions [begin, end) (whole cells) inside the ball of
+//   // (qx, qy, qz) to `lanes`; query_cell holds that point. Membership: BallMask4 /
+//   // BallGrid::InBall. Returns the points visited.
+//   uint32_t AddPartial(Lanes* lanes, uint32_t begin, uint32_t end, float qx, float qy,
+//                       float qz, uint32_t query_cell) const;
 //   void Flush(Agg* a, Lanes* lanes) const; // a += lanes (fixed order); lanes = 0
 //   bool Wanted(uint32_t i) const;         // false: Finish is not called for i
 //   void Finish(uint32_t i, const Agg& a); // i = sorted position; writes i's result only
@@ -230,13 +231,25 @@ void SumOverBalls(const BallGrid& grid, int threads, Kernel& kernel) {
       Agg sum = shared;
       typename Kernel::Lanes lanes{};
       std::uint32_t unflushed = 0;  // points in `lanes` since the last flush
-      const auto partial = [&](const BallGrid::Cell& c) {
-        unflushed += kernel.AddPartial(&lanes, c, qx, qy, qz, qc);
+      // Partial cells adjacent in memory (a column's consecutive cells) are tested as one
+      // range: fewer half-empty 4-point groups.
+      std::uint32_t pending_begin = 0, pending_end = 0;
+      const auto run_pending = [&] {
+        if (pending_end == pending_begin) return;
+        unflushed += kernel.AddPartial(&lanes, pending_begin, pending_end, qx, qy, qz, qc);
+        pending_begin = pending_end = 0;
         // Bounded float partial sums: flush to the double sums every ~64 points.
         if (unflushed >= 64) {
           kernel.Flush(&sum, &lanes);
           unflushed = 0;
         }
+      };
+      const auto partial = [&](const BallGrid::Cell& c) {
+        if (pending_end != c.begin) {
+          run_pending();
+          pending_begin = c.begin;
+        }
+        pending_end = c.end;
       };
 #if IRONKIT_BALL_SSE2
       const __m128 p[3] = {_mm_set1_ps(qx), _mm_set1_ps(qy), _mm_set1_ps(qz)};
@@ -282,6 +295,7 @@ void SumOverBalls(const BallGrid& grid, int threads, Kernel& kernel) {
         }
       }
 #endif
+      run_pending();
       kernel.Flush(&sum, &lanes);
       kernel.Finish(i, sum);
     }

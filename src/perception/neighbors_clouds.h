@@ -16,12 +16,16 @@ struct WavySheetOptions {
   double area_m2 = 0.47;
   double amplitude = 0.01;   // m, height of the waves (wrinkle-like)
   double wavelength = 0.12;  // m
+  // Rotation of the sheet about the x axis, degrees: KinectFusion scans in the camera frame
+  // see the board at ~45 degrees, which puts surfaces across grid cells.
+  double tilt_deg = 0.0;
   std::uint64_t seed = 1;
   void Check() const;
 };
 
 // Points (x, y, z) with x, y uniform in a square of the given area and
-// z = amplitude * sin(2 pi x / wavelength) * cos(2 pi y / wavelength) + 0.1 x.
+// z = amplitude * sin(2 pi x / wavelength) * cos(2 pi y / wavelength) + 0.1 x, rotated by
+// tilt_deg about x.
 std::vector<Vec3f> MakeWavySheet(const WavySheetOptions& options);
 
 }  // namespace ironkit

@@ -85,39 +85,47 @@ class NormalsKernel {
 #else
   using Lanes = Moments;
 #endif
-  std::uint32_t AddPartial(Lanes* l, const BallGrid::Cell& c, float qx, float qy, float qz,
-                           std::uint32_t q) const {
+  std::uint32_t AddPartial(Lanes* l, std::uint32_t begin, std::uint32_t end, float qx, float qy,
+                           float qz, std::uint32_t q) const {
     const Eigen::Vector3f& o = grid_.cell(q).lo;  // the query cell's origin
 #if IRONKIT_BALL_SSE2
+    // Accumulate in locals: __m128 may alias anything, so sums kept behind the pointer
+    // would be stored and everything reloaded on every iteration.
     const __m128 vx = _mm_set1_ps(qx), vy = _mm_set1_ps(qy), vz = _mm_set1_ps(qz);
     const __m128 ox = _mm_set1_ps(o.x()), oy = _mm_set1_ps(o.y()), oz = _mm_set1_ps(o.z());
     const __m128 r2 = _mm_set1_ps(grid_.radius_sq());
     const __m128 one = _mm_set1_ps(1.f);
-    for (std::uint32_t j = c.begin; j < c.end; j += 4) {
-      const __m128 in = BallMask4(grid_, j, c.end, vx, vy, vz, r2);
-      const __m128 px = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(grid_.x() + j), ox));
-      const __m128 py = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(grid_.y() + j), oy));
-      const __m128 pz = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(grid_.z() + j), oz));
-      l->n = _mm_add_ps(l->n, _mm_and_ps(in, one));
-      l->x = _mm_add_ps(l->x, px);
-      l->y = _mm_add_ps(l->y, py);
-      l->z = _mm_add_ps(l->z, pz);
-      l->xx = _mm_add_ps(l->xx, _mm_mul_ps(px, px));
-      l->xy = _mm_add_ps(l->xy, _mm_mul_ps(px, py));
-      l->xz = _mm_add_ps(l->xz, _mm_mul_ps(px, pz));
-      l->yy = _mm_add_ps(l->yy, _mm_mul_ps(py, py));
-      l->yz = _mm_add_ps(l->yz, _mm_mul_ps(py, pz));
-      l->zz = _mm_add_ps(l->zz, _mm_mul_ps(pz, pz));
+    __m128 n = l->n, sx = l->x, sy = l->y, sz = l->z, sxx = l->xx, sxy = l->xy, sxz = l->xz,
+           syy = l->yy, syz = l->yz, szz = l->zz;
+    const float* x = grid_.x();
+    const float* y = grid_.y();
+    const float* z = grid_.z();
+    for (std::uint32_t j = begin; j < end; j += 4) {
+      const __m128 in = BallMask4(grid_, j, end, vx, vy, vz, r2);
+      const __m128 px = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(x + j), ox));
+      const __m128 py = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(y + j), oy));
+      const __m128 pz = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(z + j), oz));
+      n = _mm_add_ps(n, _mm_and_ps(in, one));
+      sx = _mm_add_ps(sx, px);
+      sy = _mm_add_ps(sy, py);
+      sz = _mm_add_ps(sz, pz);
+      sxx = _mm_add_ps(sxx, _mm_mul_ps(px, px));
+      sxy = _mm_add_ps(sxy, _mm_mul_ps(px, py));
+      sxz = _mm_add_ps(sxz, _mm_mul_ps(px, pz));
+      syy = _mm_add_ps(syy, _mm_mul_ps(py, py));
+      syz = _mm_add_ps(syz, _mm_mul_ps(py, pz));
+      szz = _mm_add_ps(szz, _mm_mul_ps(pz, pz));
     }
+    *l = Lanes{n, sx, sy, sz, sxx, sxy, sxz, syy, syz, szz};
 #else
-    for (std::uint32_t j = c.begin; j < c.end; ++j) {
+    for (std::uint32_t j = begin; j < end; ++j) {
       if (!grid_.InBall(qx, qy, qz, j)) continue;
       Accumulate(l, static_cast<double>(grid_.x()[j]) - o.x(),
                  static_cast<double>(grid_.y()[j]) - o.y(),
                  static_cast<double>(grid_.z()[j]) - o.z());
     }
 #endif
-    return c.end - c.begin;
+    return end - begin;
   }
   void Flush(Agg* a, Lanes* l) const {
 #if IRONKIT_BALL_SSE2

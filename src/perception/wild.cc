@@ -64,24 +64,31 @@ class WildKernel {
 #else
   using Lanes = NormalSum;
 #endif
-  std::uint32_t AddPartial(Lanes* l, const BallGrid::Cell& c, float qx, float qy, float qz,
-                           std::uint32_t) const {
+  std::uint32_t AddPartial(Lanes* l, std::uint32_t begin, std::uint32_t end, float qx, float qy,
+                           float qz, std::uint32_t) const {
 #if IRONKIT_BALL_SSE2
     const __m128 vx = _mm_set1_ps(qx), vy = _mm_set1_ps(qy), vz = _mm_set1_ps(qz);
     const __m128 r2 = _mm_set1_ps(grid_.radius_sq());
-    for (std::uint32_t j = c.begin; j < c.end; j += 4) {
-      const __m128 in = BallMask4(grid_, j, c.end, vx, vy, vz, r2);
-      l->x = _mm_add_ps(l->x, _mm_and_ps(in, _mm_loadu_ps(&nx_[j])));
-      l->y = _mm_add_ps(l->y, _mm_and_ps(in, _mm_loadu_ps(&ny_[j])));
-      l->z = _mm_add_ps(l->z, _mm_and_ps(in, _mm_loadu_ps(&nz_[j])));
-      l->k = _mm_add_ps(l->k, _mm_and_ps(in, _mm_loadu_ps(&w_[j])));
+    // Locals, not l->: __m128 may alias anything (see normals.cc).
+    __m128 sx = l->x, sy = l->y, sz = l->z, sk = l->k;
+    const float* nx = nx_.data();
+    const float* ny = ny_.data();
+    const float* nz = nz_.data();
+    const float* w = w_.data();
+    for (std::uint32_t j = begin; j < end; j += 4) {
+      const __m128 in = BallMask4(grid_, j, end, vx, vy, vz, r2);
+      sx = _mm_add_ps(sx, _mm_and_ps(in, _mm_loadu_ps(nx + j)));
+      sy = _mm_add_ps(sy, _mm_and_ps(in, _mm_loadu_ps(ny + j)));
+      sz = _mm_add_ps(sz, _mm_and_ps(in, _mm_loadu_ps(nz + j)));
+      sk = _mm_add_ps(sk, _mm_and_ps(in, _mm_loadu_ps(w + j)));
     }
+    *l = Lanes{sx, sy, sz, sk};
 #else
-    for (std::uint32_t j = c.begin; j < c.end; ++j) {
+    for (std::uint32_t j = begin; j < end; ++j) {
       if (grid_.InBall(qx, qy, qz, j)) AddPoint(l, j);
     }
 #endif
-    return c.end - c.begin;
+    return end - begin;
   }
   void Flush(Agg* a, Lanes* l) const {
 #if IRONKIT_BALL_SSE2
