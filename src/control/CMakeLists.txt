@@ -2,6 +2,6 @@
 # orocos-KDL stays inside the .cc files (see teo_arm.h).
 file(GLOB CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(ironkit_control ${CONTROL_SOURCES})
-target_link_libraries(ironkit_control PUBLIC ironkit_core
-  PRIVATE ironkit_warnings ${orocos_kdl_LIBRARIES} nlohmann_json::nlohmann_json)
+target_link_libraries(ironkit_control PUBLIC ironkit_core nlohmann_json::nlohmann_json
+  PRIVATE ironkit_warnings ${orocos_kdl_LIBRARIES})
 target_include_directories(ironkit_control SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})

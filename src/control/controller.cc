@@ -326,8 +326,19 @@ ArmCommand IroningController::Step(const ArmReading& reading) {
           Eigen::Isometry3d above = Eigen::Isometry3d::Identity();
           above.linear() = rotation_des_;
           above.translation() = path_.front() + Eigen::Vector3d(0, 0, options_.approach_height);
-          IkResult ik = model_.SolvePosition(above, reading.q);
-          if (!ik.ok()) ik = model_.SolvePosition(above, DegToRad(options_.ironing_seed_deg));
+          // Seeds: where the approach ended, the ironing posture, then variants of it (the
+          // LMA from one seed often lands outside TEO's tight shoulder/wrist limits).
+          std::vector<JointVector> seeds = {reading.q, DegToRad(options_.ironing_seed_deg)};
+          for (double shoulder : {0.0, -30.0})
+            for (double axial : {-40.0, 0.0, 40.0})
+              for (double wrist : {-60.0, 0.0, 60.0}) {
+                JointVector s = options_.ironing_seed_deg;
+                s(0) += shoulder;
+                s(2) += axial;
+                s(4) += wrist;
+                seeds.push_back(DegToRad(s));
+              }
+          const IkResult ik = model_.SolvePositionMultiStart(above, seeds);
           if (!ik.ok()) {
             std::ostringstream os;
             os << "no IK solution above the first waypoint (" << above.translation().transpose()

@@ -31,6 +31,8 @@ void MockArmOptions::Check() const {
                        "in (0, smallest plate half extent]");
   IRONKIT_CHECK_OPTION(k_garment > 0, "MockArmOptions.k_garment", k_garment, "> 0 N/m");
   IRONKIT_CHECK_OPTION(k_board > 0, "MockArmOptions.k_board", k_board, "> 0 N/m");
+  IRONKIT_CHECK_OPTION(board_thickness > 0, "MockArmOptions.board_thickness", board_thickness,
+                       "> 0 m");
   IRONKIT_CHECK_OPTION(damping >= 0, "MockArmOptions.damping", damping, ">= 0 N s/m");
   IRONKIT_CHECK_OPTION(friction >= 0 && friction <= 2, "MockArmOptions.friction", friction,
                        "in [0, 2]");
@@ -120,6 +122,7 @@ void MockArm::UpdateContact(double dt, bool flatten) {
         const Eigen::Vector3d p = board_from_tcp * Eigen::Vector3d(u, v, 0.0);
         double cloth = 0.0;
         if (!surface_->Sample(p.x(), p.y(), &cloth)) continue;
+        if (p.z() < -options_.board_thickness) continue;  // under the board
         cloth = std::max(0.0, cloth);
         const double d_cloth = std::clamp(cloth - p.z(), 0.0, cloth);
         const double d_board = std::max(0.0, -p.z());

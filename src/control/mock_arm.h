@@ -10,7 +10,10 @@
 //   cloth compression d_c = clamp(h_i - z_i, 0, h_i)    (the garment: a thin compliant layer)
 //   board compression d_b = max(0, -z_i)                 (the padded board cover, stiffer)
 //   F_i = (k_garment d_c + k_board d_b + c (-dz/dt)) / samples, clamped >= 0, along board +z,
-// stiffnesses and damping given for the whole plate. Off the board (no surface) F_i = 0.
+// stiffnesses and damping given for the whole plate. Off the board (no surface) F_i = 0, and
+// so is a sample more than board_thickness below the top (it is under the board, not in it:
+// the mock models the top surface only, not collisions of the arm or the iron's body with
+// the board's edges or underside).
 // Friction: mu * sum F_i opposite to the plate's horizontal velocity (smoothed below 1 mm/s).
 // The net force acts at the centre of pressure.
 //
@@ -75,6 +78,7 @@ struct MockArmOptions {
   double sample_spacing = 0.005;  // m, contact samples on the plate (27 x 15)
   double k_garment = 3000.0;      // N/m over the plate; cloth compresses a few mm under 10 N
   double k_board = 20000.0;       // N/m over the plate; padded board cover
+  double board_thickness = 0.03;  // m, top cover + frame (synth Board::thickness)
   // N s/m over the plate. Cloth and foam are strongly damped (relaxation time c/k ~ 0.05-0.3 s);
   // this is also what damps the paper's integrating force law.
   double damping = 1000.0;

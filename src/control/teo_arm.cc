@@ -176,6 +176,18 @@ IkResult ArmModel::SolvePosition(const Eigen::Isometry3d& robot_from_tcp_goal,
   return result;
 }
 
+IkResult ArmModel::SolvePositionMultiStart(const Eigen::Isometry3d& robot_from_tcp_goal,
+                                           const std::vector<JointVector>& seeds) const {
+  IRONKIT_CHECK(!seeds.empty(), "SolvePositionMultiStart: no seed");
+  IkResult first;
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    IkResult r = SolvePosition(robot_from_tcp_goal, seeds[i]);
+    if (r.ok()) return r;
+    if (i == 0) first = r;
+  }
+  return first;
+}
+
 VelocityIkResult ArmModel::SolveVelocity(const JointVector& q, const Twist& twist_robot) const {
   VelocityIkResult result;
   KDL::JntArray qdot(kArmJoints);

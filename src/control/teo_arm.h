@@ -18,6 +18,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace ironkit::control {
 
@@ -85,6 +86,10 @@ class ArmModel {
   Eigen::Isometry3d RobotFromR15(const JointVector& q) const;
   // Position IK from a seed (LMA); the solution is checked against the joint limits.
   IkResult SolvePosition(const Eigen::Isometry3d& robot_from_tcp_goal, const JointVector& seed) const;
+  // Tries each seed in order and returns the first kOk solution; when none is kOk, the result
+  // of the first seed (its status says why). Deterministic.
+  IkResult SolvePositionMultiStart(const Eigen::Isometry3d& robot_from_tcp_goal,
+                                   const std::vector<JointVector>& seeds) const;
   // qdot = J^+(q) twist (KDL SVD pseudo-inverse), scaled uniformly so that every
   // |qdot_i| <= max_joint_velocity (the direction of motion is kept).
   VelocityIkResult SolveVelocity(const JointVector& q, const Twist& twist_robot) const;

@@ -1,0 +1,279 @@
+#include "control/arm_log.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "core/check.h"
+
+namespace ironkit::control {
+
+using nlohmann::json;
+
+namespace {
+
+template <int N>
+json Array(const Eigen::Matrix<double, N, 1>& v) {
+  json a = json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> Vector(const json& j, const char* field) {
+  IRONKIT_CHECK(j.is_array() && static_cast<int>(j.size()) == N, "field '", field, "' must be an array of ",
+                N, " numbers");
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i) {
+    IRONKIT_CHECK(j[i].is_number(), "field '", field, "' element ", i, " is not a number");
+    v(i) = j[i].get<double>();
+  }
+  return v;
+}
+
+const json& Field(const json& j, const char* name) {
+  IRONKIT_CHECK(j.is_object() && j.contains(name), "missing field '", name, "'");
+  return j.at(name);
+}
+
+double Number(const json& j, const char* name) {
+  const json& v = Field(j, name);
+  IRONKIT_CHECK(v.is_number(), "field '", name, "' is not a number");
+  return v.get<double>();
+}
+
+// Reads `name` into *out when present (options files may omit fields: defaults stay).
+template <typename T>
+void Optional(const json& j, const char* name, T* out) {
+  if (!j.contains(name)) return;
+  const json& v = j.at(name);
+  if constexpr (std::is_same_v<T, bool>) {
+    IRONKIT_CHECK(v.is_boolean(), "field '", name, "' is not a boolean");
+  } else if constexpr (std::is_arithmetic_v<T>) {
+    IRONKIT_CHECK(v.is_number(), "field '", name, "' is not a number");
+  }
+  *out = v.get<T>();
+}
+
+json ForceJson(const ForceStats& f) {
+  return {{"samples", f.samples}, {"mean", f.mean}, {"rms", f.rms}, {"max_abs", f.max_abs},
+          {"mean_abs", f.mean_abs}};
+}
+
+}  // namespace
+
+json ToJson(const ArmModelOptions& o) {
+  return {{"axial_trunk_deg", o.axial_trunk_deg},
+          {"frontal_trunk_deg", o.frontal_trunk_deg},
+          {"tcp_offset", Array<3>(o.tcp_offset)},
+          {"max_joint_velocity", o.max_joint_velocity},
+          {"joint_limit_margin_deg", o.joint_limit_margin_deg},
+          {"ik_eps", o.ik_eps},
+          {"ik_max_iterations", o.ik_max_iterations},
+          {"ik_position_tolerance", o.ik_position_tolerance},
+          {"ik_orientation_tolerance", o.ik_orientation_tolerance},
+          {"pinv_eps", o.pinv_eps}};
+}
+
+ArmModelOptions ArmModelOptionsFromJson(const json& j) {
+  IRONKIT_CHECK(j.is_object(), "arm_model options must be an object");
+  ArmModelOptions o;
+  Optional(j, "axial_trunk_deg", &o.axial_trunk_deg);
+  Optional(j, "frontal_trunk_deg", &o.frontal_trunk_deg);
+  if (j.contains("tcp_offset")) o.tcp_offset = Vector<3>(j.at("tcp_offset"), "tcp_offset");
+  Optional(j, "max_joint_velocity", &o.max_joint_velocity);
+  Optional(j, "joint_limit_margin_deg", &o.joint_limit_margin_deg);
+  Optional(j, "ik_eps", &o.ik_eps);
+  Optional(j, "ik_max_iterations", &o.ik_max_iterations);
+  Optional(j, "ik_position_tolerance", &o.ik_position_tolerance);
+  Optional(j, "ik_orientation_tolerance", &o.ik_orientation_tolerance);
+  Optional(j, "pinv_eps", &o.pinv_eps);
+  o.Check();
+  return o;
+}
+
+json ToJson(const ControllerOptions& o) {
+  json approach = json::array();
+  for (const JointVector& w : o.approach_deg) approach.push_back(Array<6>(w));
+  return {{"strategy", ToString(o.strategy)},
+          {"approach_deg", approach},
+          {"approach_joint_speed", o.approach_joint_speed},
+          {"approach_height", o.approach_height},
+          {"tool_yaw_deg", o.tool_yaw_deg},
+          {"ironing_seed_deg", Array<6>(o.ironing_seed_deg)},
+          {"tare_time", o.tare_time},
+          {"descent_speed", o.descent_speed},
+          {"contact_threshold", Array<6>(o.contact_threshold)},
+          {"contact_rule", o.contact_rule == ControllerOptions::ContactRule::kAny ? "any" : "all"},
+          {"tangential_speed", o.tangential_speed},
+          {"force_gain", o.force_gain},
+          {"max_vertical_speed", o.max_vertical_speed},
+          {"orientation_gain", o.orientation_gain},
+          {"waypoint_tolerance", o.waypoint_tolerance},
+          {"waypoint_time_factor", o.waypoint_time_factor},
+          {"waypoint_time_margin", o.waypoint_time_margin},
+          {"approach_timeout", o.approach_timeout},
+          {"ascent_speed", o.ascent_speed},
+          {"ascent_distance", o.ascent_distance},
+          {"max_descent", o.max_descent},
+          {"force_limit", o.force_limit},
+          {"sensor_timeout", o.sensor_timeout},
+          {"settle_time", o.settle_time}};
+}
+
+ControllerOptions ControllerOptionsFromJson(const json& j) {
+  IRONKIT_CHECK(j.is_object(), "controller options must be an object");
+  ControllerOptions o;
+  if (j.contains("strategy")) o.strategy = StrategyFromString(Field(j, "strategy").get<std::string>());
+  if (j.contains("approach_deg")) {
+    const json& a = j.at("approach_deg");
+    IRONKIT_CHECK(a.is_array(), "field 'approach_deg' must be an array of 6-vectors");
+    o.approach_deg.clear();
+    for (const json& w : a) o.approach_deg.push_back(Vector<6>(w, "approach_deg"));
+  }
+  Optional(j, "approach_joint_speed", &o.approach_joint_speed);
+  Optional(j, "approach_height", &o.approach_height);
+  Optional(j, "tool_yaw_deg", &o.tool_yaw_deg);
+  if (j.contains("ironing_seed_deg"))
+    o.ironing_seed_deg = Vector<6>(j.at("ironing_seed_deg"), "ironing_seed_deg");
+  Optional(j, "tare_time", &o.tare_time);
+  Optional(j, "descent_speed", &o.descent_speed);
+  if (j.contains("contact_threshold"))
+    o.contact_threshold = Vector<6>(j.at("contact_threshold"), "contact_threshold");
+  if (j.contains("contact_rule")) {
+    const std::string rule = j.at("contact_rule").get<std::string>();
+    IRONKIT_CHECK(rule == "any" || rule == "all", "field 'contact_rule' = '", rule,
+                  "' must be any or all");
+    o.contact_rule = rule == "any" ? ControllerOptions::ContactRule::kAny
+                                   : ControllerOptions::ContactRule::kAll;
+  }
+  Optional(j, "tangential_speed", &o.tangential_speed);
+  Optional(j, "force_gain", &o.force_gain);
+  Optional(j, "max_vertical_speed", &o.max_vertical_speed);
+  Optional(j, "orientation_gain", &o.orientation_gain);
+  Optional(j, "waypoint_tolerance", &o.waypoint_tolerance);
+  Optional(j, "waypoint_time_factor", &o.waypoint_time_factor);
+  Optional(j, "waypoint_time_margin", &o.waypoint_time_margin);
+  Optional(j, "approach_timeout", &o.approach_timeout);
+  Optional(j, "ascent_speed", &o.ascent_speed);
+  Optional(j, "ascent_distance", &o.ascent_distance);
+  Optional(j, "max_descent", &o.max_descent);
+  Optional(j, "force_limit", &o.force_limit);
+  Optional(j, "sensor_timeout", &o.sensor_timeout);
+  Optional(j, "settle_time", &o.settle_time);
+  o.Check();
+  return o;
+}
+
+json ToJson(const IroningResult& r) {
+  json visited = r.visited;
+  json phases = json::array();
+  for (const auto& [name, t] : r.phase_start) phases.push_back({{"phase", name}, {"t", t}});
+  return {{"completed", r.completed},
+          {"abort_reason", r.abort_reason == AbortReason::kNone ? json(nullptr)
+                                                                 : json(ToString(r.abort_reason))},
+          {"abort_detail", r.abort_detail},
+          {"steps", r.steps},
+          {"sim_time_s", r.sim_time},
+          {"contact_time_s", r.contact_time},
+          {"follow_time_s", r.follow_time},
+          {"waypoints_visited", r.visited.size()},
+          {"force_error_iu", ForceJson(r.force)},
+          {"force_error_steady_iu", ForceJson(r.force_steady)},
+          {"phases", phases}};
+}
+
+std::string ArmLogRunHeader(const ArmLogRun& run) {
+  json path = json::array();
+  for (const Eigen::Vector3d& w : run.path_robot) path.push_back(Array<3>(w));
+  const json j = {{"type", "run"},
+                  {"version", 1},
+                  {"run", run.run},
+                  {"iteration", run.iteration},
+                  {"control_period", run.control_period},
+                  {"arm_model", ToJson(run.arm_model)},
+                  {"controller", ToJson(run.controller)},
+                  {"path_robot", path}};
+  return j.dump();
+}
+
+std::string ArmLogStepLine(int run, const StepRecord& s) {
+  const json j = {
+      {"type", "step"},
+      {"run", run},
+      {"step", s.step},
+      {"t", s.reading.time},
+      {"phase", ToString(s.phase)},
+      {"q", Array<6>(s.reading.q)},
+      {"wrench", s.reading.has_wrench ? Array<6>(s.reading.wrench) : json(nullptr)},
+      {"command", {{"mode", ToString(s.command.mode)}, {"value", Array<6>(s.command.value)}}}};
+  return j.dump();
+}
+
+void WriteArmLog(const std::string& path, const ArmLog& log) {
+  std::ofstream out(path);
+  if (!out) throw FileError(path, "cannot open for writing");
+  for (const ArmLogRun& run : log.runs) {
+    out << ArmLogRunHeader(run) << '\n';
+    for (const StepRecord& s : run.steps) out << ArmLogStepLine(run.run, s) << '\n';
+  }
+  out.flush();
+  if (!out) throw FileError(path, "write failed");
+}
+
+ArmLog ReadArmLog(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "cannot open");
+  ArmLog log;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    try {
+      const json j = json::parse(line);
+      const std::string type = Field(j, "type").get<std::string>();
+      if (type == "run") {
+        IRONKIT_CHECK(Number(j, "version") == 1, "unsupported log version ", Number(j, "version"));
+        ArmLogRun run;
+        run.run = static_cast<int>(Number(j, "run"));
+        run.iteration = static_cast<int>(Number(j, "iteration"));
+        run.control_period = Number(j, "control_period");
+        IRONKIT_CHECK(run.control_period > 0, "control_period must be > 0");
+        run.arm_model = ArmModelOptionsFromJson(Field(j, "arm_model"));
+        run.controller = ControllerOptionsFromJson(Field(j, "controller"));
+        const json& p = Field(j, "path_robot");
+        IRONKIT_CHECK(p.is_array(), "field 'path_robot' must be an array");
+        for (const json& w : p) run.path_robot.push_back(Vector<3>(w, "path_robot"));
+        log.runs.push_back(std::move(run));
+      } else if (type == "step") {
+        IRONKIT_CHECK(!log.runs.empty(), "a step line before any run line");
+        ArmLogRun& run = log.runs.back();
+        IRONKIT_CHECK(static_cast<int>(Number(j, "run")) == run.run, "step of run ",
+                      Number(j, "run"), " inside run ", run.run);
+        StepRecord s;
+        s.step = static_cast<int>(Number(j, "step"));
+        IRONKIT_CHECK(s.step == static_cast<int>(run.steps.size()), "step ", s.step,
+                      " out of order (expected ", run.steps.size(), ")");
+        s.reading.time = Number(j, "t");
+        s.reading.q = Vector<6>(Field(j, "q"), "q");
+        const json& w = Field(j, "wrench");
+        s.reading.has_wrench = !w.is_null();
+        if (s.reading.has_wrench) s.reading.wrench = Vector<6>(w, "wrench");
+        const json& c = Field(j, "command");
+        s.command.mode = CommandModeFromString(Field(c, "mode").get<std::string>());
+        s.command.value = Vector<6>(Field(c, "value"), "command.value");
+        run.steps.push_back(s);
+      } else {
+        throw Error("unknown line type '" + type + "'");
+      }
+    } catch (const json::exception& e) {
+      throw FileError(path + ":" + std::to_string(line_no), std::string("malformed JSON: ") + e.what());
+    } catch (const Error& e) {
+      throw FileError(path + ":" + std::to_string(line_no), e.what());
+    }
+  }
+  if (log.runs.empty()) throw FileError(path, "no run in the log (empty file?)");
+  return log;
+}
+
+}  // namespace ironkit::control
