@@ -174,7 +174,8 @@ inline double SumLanes(__m128 v) {
 //   // BallGrid::InBall. Returns the points visited.
 //   uint32_t AddPartial(Lanes* lanes, uint32_t begin, uint32_t end, float qx, float qy,
 //                       float qz, uint32_t query_cell) const;
-//   void Flush(Agg* a, Lanes* lanes) const; // a += lanes (fixed order); lanes = 0
+//   // a += lanes (fixed order), lanes = 0; (qx, qy, qz) and query_cell as in AddPartial.
+//   void Flush(Agg* a, Lanes* lanes, float qx, float qy, float qz, uint32_t query_cell) const;
 //   bool Wanted(uint32_t i) const;         // false: Finish is not called for i
 //   void Finish(uint32_t i, const Agg& a); // i = sorted position; writes i's result only
 // Each point's sum runs in a fixed order (full cells, then band cells in grid order), so
@@ -240,7 +241,7 @@ void SumOverBalls(const BallGrid& grid, int threads, Kernel& kernel) {
         pending_begin = pending_end = 0;
         // Bounded float partial sums: flush to the double sums every ~64 points.
         if (unflushed >= 64) {
-          kernel.Flush(&sum, &lanes);
+          kernel.Flush(&sum, &lanes, qx, qy, qz, qc);
           unflushed = 0;
         }
       };
@@ -296,7 +297,7 @@ void SumOverBalls(const BallGrid& grid, int threads, Kernel& kernel) {
       }
 #endif
       run_pending();
-      kernel.Flush(&sum, &lanes);
+      kernel.Flush(&sum, &lanes, qx, qy, qz, qc);
       kernel.Finish(i, sum);
     }
   });

@@ -50,8 +50,11 @@ class NormalsKernel {
 
   const Agg& CellAgg(std::uint32_t c) const { return cells_[c]; }
   Agg Rebase(const Agg& a, std::uint32_t from, std::uint32_t to) const {
-    const Eigen::Vector3d d = Origin(from) - Origin(to);
-    Agg b = a;
+    return Shift(a, Origin(from) - Origin(to));
+  }
+  // Moments about origin o -> about o - d (each p - o becomes p - o + d).
+  static Moments Shift(const Moments& a, const Eigen::Vector3d& d) {
+    Moments b = a;
     b.x += a.n * d.x();
     b.y += a.n * d.y();
     b.z += a.n * d.z();
@@ -77,47 +80,57 @@ class NormalsKernel {
     a->zz += b.zz;
   }
 #if IRONKIT_BALL_SSE2
-  // Float partial sums of single points (relative to the query cell, |p - o| < r + cell
-  // size, at most ~64 points before a flush to the double sums).
+  // Float partial sums of single points, as d = q - p relative to the query point q
+  // (|d| < r, at most ~64 points before a flush to the double sums). Reusing the d of the
+  // membership test saves the subtractions and registers of another origin.
   struct Lanes {
     __m128 n, x, y, z, xx, xy, xz, yy, yz, zz;
   };
 #else
-  using Lanes = Moments;
+  using Lanes = Moments;  // relative to the query cell's origin
 #endif
   std::uint32_t AddPartial(Lanes* l, std::uint32_t begin, std::uint32_t end, float qx, float qy,
                            float qz, std::uint32_t q) const {
-    const Eigen::Vector3f& o = grid_.cell(q).lo;  // the query cell's origin
 #if IRONKIT_BALL_SSE2
     // Accumulate in locals: __m128 may alias anything, so sums kept behind the pointer
     // would be stored and everything reloaded on every iteration.
     const __m128 vx = _mm_set1_ps(qx), vy = _mm_set1_ps(qy), vz = _mm_set1_ps(qz);
-    const __m128 ox = _mm_set1_ps(o.x()), oy = _mm_set1_ps(o.y()), oz = _mm_set1_ps(o.z());
     const __m128 r2 = _mm_set1_ps(grid_.radius_sq());
-    const __m128 one = _mm_set1_ps(1.f);
+    const __m128i vend = _mm_set1_epi32(static_cast<int>(end));
+    const __m128i iota = _mm_set_epi32(3, 2, 1, 0);
     __m128 n = l->n, sx = l->x, sy = l->y, sz = l->z, sxx = l->xx, sxy = l->xy, sxz = l->xz,
            syy = l->yy, syz = l->yz, szz = l->zz;
     const float* x = grid_.x();
     const float* y = grid_.y();
     const float* z = grid_.z();
     for (std::uint32_t j = begin; j < end; j += 4) {
-      const __m128 in = BallMask4(grid_, j, end, vx, vy, vz, r2);
-      const __m128 px = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(x + j), ox));
-      const __m128 py = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(y + j), oy));
-      const __m128 pz = _mm_and_ps(in, _mm_sub_ps(_mm_loadu_ps(z + j), oz));
-      n = _mm_add_ps(n, _mm_and_ps(in, one));
-      sx = _mm_add_ps(sx, px);
-      sy = _mm_add_ps(sy, py);
-      sz = _mm_add_ps(sz, pz);
-      sxx = _mm_add_ps(sxx, _mm_mul_ps(px, px));
-      sxy = _mm_add_ps(sxy, _mm_mul_ps(px, py));
-      sxz = _mm_add_ps(sxz, _mm_mul_ps(px, pz));
-      syy = _mm_add_ps(syy, _mm_mul_ps(py, py));
-      syz = _mm_add_ps(syz, _mm_mul_ps(py, pz));
-      szz = _mm_add_ps(szz, _mm_mul_ps(pz, pz));
+      // The membership test of BallMask4 (FLANN's float operations), keeping d.
+      __m128 dx = _mm_sub_ps(vx, _mm_loadu_ps(x + j));
+      __m128 dy = _mm_sub_ps(vy, _mm_loadu_ps(y + j));
+      __m128 dz = _mm_sub_ps(vz, _mm_loadu_ps(z + j));
+      __m128 d2 = _mm_mul_ps(dx, dx);
+      d2 = _mm_add_ps(d2, _mm_mul_ps(dy, dy));
+      d2 = _mm_add_ps(d2, _mm_mul_ps(dz, dz));
+      const __m128 valid = _mm_castsi128_ps(
+          _mm_cmplt_epi32(_mm_add_epi32(_mm_set1_epi32(static_cast<int>(j)), iota), vend));
+      const __m128 in = _mm_and_ps(valid, _mm_cmplt_ps(d2, r2));
+      dx = _mm_and_ps(in, dx);
+      dy = _mm_and_ps(in, dy);
+      dz = _mm_and_ps(in, dz);
+      n = _mm_add_ps(n, _mm_and_ps(in, _mm_set1_ps(1.f)));
+      sx = _mm_add_ps(sx, dx);
+      sy = _mm_add_ps(sy, dy);
+      sz = _mm_add_ps(sz, dz);
+      sxx = _mm_add_ps(sxx, _mm_mul_ps(dx, dx));
+      sxy = _mm_add_ps(sxy, _mm_mul_ps(dx, dy));
+      sxz = _mm_add_ps(sxz, _mm_mul_ps(dx, dz));
+      syy = _mm_add_ps(syy, _mm_mul_ps(dy, dy));
+      syz = _mm_add_ps(syz, _mm_mul_ps(dy, dz));
+      szz = _mm_add_ps(szz, _mm_mul_ps(dz, dz));
     }
     *l = Lanes{n, sx, sy, sz, sxx, sxy, sxz, syy, syz, szz};
 #else
+    const Eigen::Vector3f& o = grid_.cell(q).lo;
     for (std::uint32_t j = begin; j < end; ++j) {
       if (!grid_.InBall(qx, qy, qz, j)) continue;
       Accumulate(l, static_cast<double>(grid_.x()[j]) - o.x(),
@@ -127,18 +140,22 @@ class NormalsKernel {
 #endif
     return end - begin;
   }
-  void Flush(Agg* a, Lanes* l) const {
+  void Flush(Agg* a, Lanes* l, float qx, float qy, float qz, std::uint32_t q) const {
 #if IRONKIT_BALL_SSE2
-    a->n += SumLanes(l->n);
-    a->x += SumLanes(l->x);
-    a->y += SumLanes(l->y);
-    a->z += SumLanes(l->z);
-    a->xx += SumLanes(l->xx);
-    a->xy += SumLanes(l->xy);
-    a->xz += SumLanes(l->xz);
-    a->yy += SumLanes(l->yy);
-    a->yz += SumLanes(l->yz);
-    a->zz += SumLanes(l->zz);
+    // Moments of p - q = -d, then moved to the query cell's origin o: p - o = (p - q) + (q - o).
+    Moments m;
+    m.n = SumLanes(l->n);
+    m.x = -SumLanes(l->x);
+    m.y = -SumLanes(l->y);
+    m.z = -SumLanes(l->z);
+    m.xx = SumLanes(l->xx);
+    m.xy = SumLanes(l->xy);
+    m.xz = SumLanes(l->xz);
+    m.yy = SumLanes(l->yy);
+    m.yz = SumLanes(l->yz);
+    m.zz = SumLanes(l->zz);
+    const Eigen::Vector3d shift = Eigen::Vector3d(qx, qy, qz) - Origin(q);
+    Add(a, Shift(m, shift));
 #else
     Add(a, *l);
 #endif

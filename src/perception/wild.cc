@@ -90,7 +90,7 @@ class WildKernel {
 #endif
     return end - begin;
   }
-  void Flush(Agg* a, Lanes* l) const {
+  void Flush(Agg* a, Lanes* l, float, float, float, std::uint32_t) const {
 #if IRONKIT_BALL_SSE2
     a->x += SumLanes(l->x);
     a->y += SumLanes(l->y);
