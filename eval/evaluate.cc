@@ -112,8 +112,12 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
       d = ScoreResult(scan, result, labels.per_vertex);
       d.thresholds = {p.region.lower_threshold, p.region.upper_threshold};
       if (!d.total_time_s) d.total_time_s = wall;
-      if (!options.sweep_grid.empty())
+      if (!options.sweep_grid.empty()) {
         d.sweep = SweepScan(scan, result, labels.per_vertex, options.sweep_grid, p.region);
+        const Scores own = SweepScan(scan, result, labels.per_vertex, {d.thresholds}, p.region)[0];
+        d.sweep_reproduces_run =
+            own.detected == d.scores.detected && own.intersection == d.scores.intersection;
+      }
       if (k == 0) {
         out.garment_points = result.garment.size();
         if (garment_truth)

@@ -31,6 +31,10 @@ struct DescriptorEval {
   ThresholdPair thresholds;                 // the region thresholds this run used
   std::size_t garment_points = 0;
   std::vector<Scores> sweep;  // per EvalOptions::sweep_grid pair, when a sweep was asked for
+  // With a sweep: whether re-thresholding the result's normalised image at this run's own
+  // thresholds reproduces its region (false for detectors whose own region stage is not a
+  // band on the image they show: their sweep means nothing and they are not tuned).
+  bool sweep_reproduces_run = true;
 };
 
 struct ScanEval {

@@ -135,6 +135,14 @@ TEST_F(EvalEndToEnd, ScoresEqualADirectComputationAndTheSweepReproducesThePipeli
   EXPECT_EQ(sweep[0].intersection, inter);
   EXPECT_EQ(sweep[0].union_size, uni);
   EXPECT_NE(sweep[1].detected, sweep[0].detected);
+
+  // The evaluation's own consistency flag agrees (WiLD's region is a band on its image).
+  EvalOptions with_sweep = options;
+  with_sweep.sweep_grid = grid;
+  const ScanEval swept = EvaluateScan(ds, ds.scans[0], with_sweep, 2);
+  EXPECT_TRUE(swept.descriptors.at("wild").sweep_reproduces_run);
+  ASSERT_EQ(swept.descriptors.at("wild").sweep.size(), 2u);
+  EXPECT_EQ(swept.descriptors.at("wild").sweep[0].intersection, inter);
 }
 
 TEST_F(EvalEndToEnd, ReportFilesAndSchema) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "cli/commands.h"
@@ -228,13 +229,24 @@ int RunEval(int argc, char** argv) {
     std::map<std::string, std::vector<eval::SweepRow>> rows;
     std::map<std::string, std::vector<std::vector<eval::Scores>>> per_scan;
     std::vector<std::string> names;
+    std::set<std::string> not_a_band;
     for (const eval::ScanEval& s : tuned.scans) {
       if (!s.evaluated) continue;
       names.push_back(s.entry.name);
-      for (const std::string& d : descriptors) per_scan[d].push_back(s.descriptors.at(d).sweep);
+      for (const std::string& d : descriptors) {
+        per_scan[d].push_back(s.descriptors.at(d).sweep);
+        if (!s.descriptors.at(d).sweep_reproduces_run) not_a_band.insert(d);
+      }
     }
     tuning_scans = static_cast<int>(names.size());
     for (const std::string& d : descriptors) {
+      if (not_a_band.count(d)) {
+        // Its own region stage ignores the band (e.g. absolute heights): nothing to tune.
+        per_scan.erase(d);
+        choices[d].source += " (own region stage, not a band on its image: not tuned)";
+        log::Info("tuning: " + d + " has its own region stage; it keeps its registered thresholds");
+        continue;
+      }
       rows[d] = eval::AggregateSweep(tune_options.sweep_grid, per_scan[d]);
       const std::optional<eval::SweepRow> best = eval::BestThresholds(rows[d]);
       if (d == "wild") continue;  // the method under test keeps the paper's thresholds
