@@ -1,9 +1,12 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <filesystem>
+#include <sstream>
 
 #include "cli/commands.h"
 #include "cli/perceive_output.h"
+#include "core/check.h"
 #include "core/log.h"
 #include "core/threads.h"
 #include "core/timer.h"
@@ -11,6 +14,9 @@
 #include "perception/detectors.h"
 #include "perception/options_json.h"
 #include "perception/pipeline.h"
+#ifdef IRONKIT_HAVE_RENDER
+#include "render/figures.h"
+#endif
 
 namespace ironkit::cli {
 
@@ -26,6 +32,7 @@ int RunPerceive(int argc, char** argv) {
   std::vector<std::string> settings;
   int threads = 0;
   bool quiet = false, progress = false, print_options = false;
+  std::string figures;
   app.add_option("SCAN", scan_path, "input scan (.ply ascii/binary, .pcd)")->required();
   app.add_option("-o,--output", outdir, "output directory (result.json, garment.ply, images, path.csv)")->required();
   app.add_option("--detector", detector, "wrinkle detector (default wild): " + [] {
@@ -38,6 +45,11 @@ int RunPerceive(int argc, char** argv) {
   app.add_option("--robot-from-scan", robot, "4x4 robot_from_scan transform (JSON array or 16 numbers)");
   app.add_option("--up", up, "up axis of the scan frame, e.g. 0,-1,0 (default 0,0,1)");
   app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--figures", figures,
+                 "also render figures off-screen into OUTDIR/figures (comma list of scene, plane, garment, "
+                 "wild3d, wild2d, or 'all')")
+      ->expected(0, 1)
+      ->default_str("all");
   app.add_flag("--print-options", print_options, "print the options actually used as JSON and exit");
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
@@ -60,6 +72,23 @@ int RunPerceive(int argc, char** argv) {
                 " points, " + std::to_string(scan.dropped_nonfinite) + " non-finite dropped)");
   const PerceptionResult result = RunPerception(scan, options);
   WritePerceptionOutputs(outdir, scan, result, options);
+  if (app.count("--figures")) {
+#ifdef IRONKIT_HAVE_RENDER
+    std::vector<std::string> names;
+    if (!figures.empty() && figures != "all") {
+      std::stringstream ss(figures);
+      for (std::string f; std::getline(ss, f, ',');) names.push_back(f);
+    } else {
+      names = {"scene", "plane", "garment", "wild3d", "wild2d"};
+    }
+    std::filesystem::create_directories(outdir + "/figures");
+    for (const auto& [name, file] :
+         render::WriteScanFigures(scan, result, nullptr, outdir + "/figures", "", render::FigureOptions{}, names))
+      if (!quiet) std::printf("  figure %s: %s\n", name.c_str(), file.c_str());
+#else
+    throw Error("--figures needs a build with the render module (VTK + OSMesa)");
+#endif
+  }
   if (!quiet) std::printf("%s: %s\n", scan_path.c_str(), result.BriefReport().c_str());
   if (!quiet && !result.message.empty()) std::printf("  %s\n", result.message.c_str());
   return 0;
