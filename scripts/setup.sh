@@ -17,7 +17,7 @@ JOBS=${IRONKIT_JOBS:-2}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build "$BUILD_DIR" -j"$JOBS"
 if [ "$mode" = main ]; then
-  "$BUILD_DIR"/src/cli/ironkit eval datasets/paper10 --tune datasets/tune -o reports/paper10
+  "$BUILD_DIR"/src/cli/ironkit eval datasets/paper10 --tune datasets/tune --descriptors all -j 2 -o reports/paper10
   echo "report: reports/paper10/report.html (and report.md, results.json, results.csv)"
 else
   export DISPLAY=
