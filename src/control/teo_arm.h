@@ -49,8 +49,8 @@ struct ArmModelOptions {
   int ik_max_iterations = 500;
   // A solution counts only when its tcp position error is below this (m) and its
   // orientation error below ik_orientation_tolerance (rad).
-  double ik_position_tolerance = 1e-4;
-  double ik_orientation_tolerance = 1e-3;
+  double ik_position_tolerance = 1e-3;
+  double ik_orientation_tolerance = 5e-3;
   // Velocity IK (KDL ChainIkSolverVel_pinv): singular values below this are treated as zero.
   double pinv_eps = 1e-5;
   void Check() const;
