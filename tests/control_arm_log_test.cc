@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <sys/wait.h>
 #include <fstream>
 #include <string>
 
@@ -88,6 +90,27 @@ TEST_P(ArmLogBothStrategies, TruncatedLogIsRejected) {
 INSTANTIATE_TEST_SUITE_P(Strategies, ArmLogBothStrategies,
                          ::testing::Values(Strategy::kPosition, Strategy::kVelocity),
                          [](const auto& info) { return std::string(ToString(info.param)); });
+
+int RunIronkit(const std::string& args) {
+  const int rc = std::system((std::string(IRONKIT_BINARY) + " iron " + args + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST(ArmLogCli, RecordedArmReplaysCleanAndRejectsAnAlteredLog) {
+  ArmLog log;
+  log.runs.push_back(MockRun(Strategy::kVelocity));
+  const std::string clean = TempPath("cli_clean.jsonl"), altered = TempPath("cli_altered.jsonl");
+  WriteArmLog(clean, log);
+  EXPECT_EQ(RunIronkit("--arm recorded:" + clean), 0);
+  const int k = FirstFollowStep(log.runs[0], 10);
+  log.runs[0].steps[k].reading.wrench(2) -= 25.0;
+  WriteArmLog(altered, log);
+  EXPECT_EQ(RunIronkit("--arm recorded:" + altered), 1);
+  EXPECT_EQ(RunIronkit("--arm recorded:" + TempPath("missing.jsonl")), 1);
+  EXPECT_EQ(RunIronkit("--arm robot -o " + TempPath("x")), 2);
+  std::remove(clean.c_str());
+  std::remove(altered.c_str());
+}
 
 TEST(ArmLog, OptionsRoundTripThroughJson) {
   ControllerOptions o;
