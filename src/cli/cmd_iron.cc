@@ -475,7 +475,7 @@ int RunIron(int argc, char** argv) {
   });
   row("Avg. simulated arm time (s) / iteration", [](const LoopOutcome& o) { return Fixed(Mean(o.sim_time), 1); });
   row("Avg. compute time (s) / iteration", [](const LoopOutcome& o) { return Fixed(Mean(o.compute_time), 1); });
-  row("Steady |f_z - f_dz| mean (IU)", [](const LoopOutcome& o) {
+  row("Steady force error mean abs (IU)", [](const LoopOutcome& o) {
     const json& f = o.run["force_tracking_error_steady"];
     return f.is_null() ? std::string("-") : Fixed(f["mean_abs_iu"].get<double>(), 2);
   });
