@@ -35,6 +35,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("plane.max_planes", o.plane.max_planes);
   f("plane.min_inliers", o.plane.min_inliers);
   f("plane.min_inlier_fraction", o.plane.min_inlier_fraction);
+  f("plane.min_support_ratio", o.plane.min_support_ratio);
   f("plane.max_iterations", o.plane.max_iterations);
   f("plane.voxel_size", o.plane.voxel_size);
   f("plane.choice", o.plane.choice);
@@ -68,6 +69,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("height.extent_fraction", o.height.extent_fraction);
   f("projection.pixel_size", o.projection.pixel_size);
   f("projection.aggregate", o.projection.aggregate);
+  f("projection.min_height", o.projection.min_height);
   f("region.dilation_size_px", o.region.dilation_size_px);
   f("region.erosion_size_px", o.region.erosion_size_px);
   f("region.normalization", o.region.normalization);

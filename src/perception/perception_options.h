@@ -20,6 +20,10 @@ struct ProjectionOptions {
   // Paper: z-buffering (per pixel, the value of the highest point, so occluded cloth under a
   // fold does not mix in). Authors' code: the mean of the pixel's points.
   enum class Aggregate { kZBuffer, kMean } aggregate = Aggregate::kZBuffer;
+  // Garment points lower than this board-frame height are not projected: cloth hanging over
+  // the board's edge is garment (it counts for segmentation and wrinkleness) but not part of
+  // the ironing surface, and its curvature would otherwise make the image's border a "wrinkle".
+  double min_height = -0.01;  // m (the authors' board-frame crop)
   void Check() const;
 };
 

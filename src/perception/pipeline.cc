@@ -138,7 +138,11 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   clock.Stage("descriptor");
 
   // 4. Projection to the top-view image.
-  ImageGrid grid = MakeGrid(result.garment_board, options.projection.pixel_size);
+  std::vector<Vec3f> on_board;
+  on_board.reserve(result.garment_board.size());
+  for (const Vec3f& p : result.garment_board)
+    if (p.z() >= options.projection.min_height) on_board.push_back(p);
+  ImageGrid grid = MakeGrid(on_board.empty() ? result.garment_board : on_board, options.projection.pixel_size);
   grid.board_from_scan = board_from_scan;
   Projection projection = ProjectToImage(result.garment_board, result.descriptor, grid, options.projection);
   result.grid = grid;

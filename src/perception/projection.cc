@@ -48,6 +48,7 @@ Projection ProjectToImage(const std::vector<Vec3f>& points_board, const std::vec
   out.pixel_of.assign(points_board.size(), -1);
   for (std::size_t i = 0; i < points_board.size(); ++i) {
     const Vec3f& p = points_board[i];
+    if (p.z() < options.min_height) continue;
     const Eigen::Vector2i px = grid.PixelOf(p.x(), p.y());
     if (!grid.Contains(px.x(), px.y())) continue;
     out.pixel_of[i] = px.y() * grid.cols + px.x();

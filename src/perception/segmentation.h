@@ -34,7 +34,11 @@ struct SegmentationOptions {
   // no x, y. Holes of the garment's top-view mask are then filled with the board-cluster
   // points inside them (shading or print specks on the cloth).
   enum class Features { kPaper, kColourHeight } features = Features::kColourHeight;
-  double height_scale = 0.008;  // m; kColourHeight: height feature unit (tuned on datasets/tune: 0.004 split a tilted garment)
+  // m; kColourHeight: height feature unit. Large on purpose: height is a weak tie-breaker and
+  // colour decides. Tuned on datasets/tune and a `hard` set of our own (seed 777): at 0.004 a
+  // slightly tilted plane fit split garments by height; 0.08 kept tune/mixed at IoU >= 0.998
+  // and raised hard (white on pale grey, black on dark) from 0.32-0.79 to 0.75-1.0.
+  double height_scale = 0.08;
   double height_cap = 0.006;    // m; heights above are capped so tall wrinkles are not a cluster
   // kColourHeight only: the cloth hanging over the board's edges is garment too. Points
   // below the board (down to overhang_depth) whose colour is nearer the garment cluster's
