@@ -58,10 +58,13 @@ TEST_P(HeightRidge, RegionMatchesTheVisibleRidge) {
   HeightDetectorOptions o;
   o.extent_fraction = 0.3;
   const cv::Mat relief = ReliefImage(img.height, img.mask, kPixel, o);
-  // The relief at the crest recovers the ridge height (the tilt is removed by the base).
+  // The relief at the crest recovers the ridge height (the tilt is removed by the base),
+  // attenuated by the relief smoothing: a Gaussian cross-section of sigma s blurred by a
+  // Gaussian of sigma g peaks at h s / sqrt(s^2 + g^2).
   double max_relief = 0;
   cv::minMaxLoc(relief, nullptr, &max_relief, nullptr, nullptr, img.mask);
-  EXPECT_NEAR(max_relief, c.peak, 0.25 * c.peak) << c.name;
+  const double expected = c.peak * c.sigma / std::hypot(c.sigma, o.relief_smoothing);
+  EXPECT_NEAR(max_relief, expected, 0.15 * expected) << c.name;
   const cv::Mat region = HysteresisRegion(relief, img.mask, o);
   EXPECT_GT(Jaccard(region, img.truth), 0.6) << c.name;
 }

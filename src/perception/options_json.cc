@@ -35,7 +35,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("plane.max_planes", o.plane.max_planes);
   f("plane.min_inliers", o.plane.min_inliers);
   f("plane.min_inlier_fraction", o.plane.min_inlier_fraction);
-  f("plane.min_support_ratio", o.plane.min_support_ratio);
+  f("plane.same_surface_distance", o.plane.same_surface_distance);
   f("plane.max_iterations", o.plane.max_iterations);
   f("plane.voxel_size", o.plane.voxel_size);
   f("plane.choice", o.plane.choice);

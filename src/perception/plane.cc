@@ -21,7 +21,7 @@ void PlaneOptions::Check() const {
   IRONKIT_CHECK_OPTION(max_planes >= 1, "plane.max_planes", max_planes, ">= 1");
   IRONKIT_CHECK_OPTION(min_inliers >= 3, "plane.min_inliers", min_inliers, ">= 3");
   IRONKIT_CHECK_OPTION(min_inlier_fraction >= 0 && min_inlier_fraction < 1, "plane.min_inlier_fraction", min_inlier_fraction, "in [0, 1)");
-  IRONKIT_CHECK_OPTION(min_support_ratio >= 0 && min_support_ratio <= 1, "plane.min_support_ratio", min_support_ratio, "in [0, 1]");
+  IRONKIT_CHECK_OPTION(same_surface_distance >= 0, "plane.same_surface_distance", same_surface_distance, ">= 0");
   IRONKIT_CHECK_OPTION(max_iterations >= 1, "plane.max_iterations", max_iterations, ">= 1");
   IRONKIT_CHECK_OPTION(voxel_size >= 0, "plane.voxel_size", voxel_size, ">= 0 (0 = no downsampling)");
 }
@@ -61,6 +61,7 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
   const std::size_t stop_below = static_cast<std::size_t>(options.stop_remaining_fraction * work->size());
   std::vector<Eigen::Vector4d> candidates;
   std::vector<std::size_t> support;
+  std::vector<Eigen::Vector3d> centroid;
   pcl::PointCloud<pcl::PointXYZ>::Ptr remaining = work;
   for (int iter = 0; iter < options.max_planes && remaining->size() > std::max<std::size_t>(stop_below, 3); ++iter) {
     pcl::ModelCoefficients coeffs;
@@ -76,6 +77,9 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
     if (plane.head<3>().dot(up) >= options.min_up_alignment) {
       candidates.push_back(plane);
       support.push_back(inliers.indices.size());
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (int i : inliers.indices) c += (*remaining)[i].getVector3fMap().cast<double>();
+      centroid.push_back(c / static_cast<double>(inliers.indices.size()));
     }
     // Remove this plane's inliers and look for the next one.
     pcl::PointCloud<pcl::PointXYZ>::Ptr next(new pcl::PointCloud<pcl::PointXYZ>);
@@ -91,10 +95,17 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
 
   // Choose: the highest along up (paper) = smallest d since n . p + d = 0 and n . up > 0 gives
   // height n . p = -d; or nearest to the scan origin (authors) = smallest |d|.
-  const std::size_t most = *std::max_element(support.begin(), support.end());
+  const auto distance = [&](std::size_t plane, std::size_t point) {
+    return std::abs(candidates[plane].head<3>().dot(centroid[point]) + candidates[plane][3]);
+  };
+  std::vector<char> shadowed(candidates.size(), 0);
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    for (std::size_t j = 0; j < candidates.size(); ++j)
+      if (i != j && support[j] > support[i] && distance(j, i) < options.same_surface_distance)
+        shadowed[i] = 1;
   std::size_t best = std::max_element(support.begin(), support.end()) - support.begin();
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (static_cast<double>(support[i]) < options.min_support_ratio * static_cast<double>(most)) continue;
+    if (shadowed[i]) continue;
     const bool better = options.choice == PlaneOptions::Choice::kHighestAlongUp
                             ? -candidates[i][3] > -candidates[best][3]
                             : std::abs(candidates[i][3]) < std::abs(candidates[best][3]);

@@ -29,11 +29,11 @@ struct PlaneOptions {
   // finding small "planes" (the board's nose, drooping cloth, legs) that may lie higher than
   // the board and would win the highest-plane rule.
   double min_inlier_fraction = 0.05;
-  // ... and at least this fraction of the best-supported aligned plane's inliers: a tilted
-  // plane through a garment's folds can pass the fraction above and lie higher than the board
-  // (seen on a synthetic T-shirt covering most of the board). A floor larger than 1/0.2 times
-  // the board would hide the board: lower this for such scenes.
-  double min_support_ratio = 0.2;
+  // An aligned plane whose inlier centroid lies within this distance of a better supported
+  // aligned plane is the same surface (a slightly tilted plane through a garment's folds, found after the
+  // board was removed, lies a few mm above the board and would win the highest-plane rule);
+  // only the better supported one stays a candidate.
+  double same_surface_distance = 0.05;  // m
   int max_iterations = 1000;  // RANSAC iterations per extracted plane
   // RANSAC runs on a voxel-downsampled copy (authors: 1 cm) for speed; the final inliers are
   // taken on the full cloud with distance_threshold.
