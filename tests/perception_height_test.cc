@@ -50,6 +50,8 @@ struct RidgeCase {
   double peak, sigma, bend;
 };
 
+void PrintTo(const RidgeCase& c, std::ostream* os) { *os << c.name; }
+
 class HeightRidge : public ::testing::TestWithParam<RidgeCase> {};
 
 TEST_P(HeightRidge, RegionMatchesTheVisibleRidge) {
