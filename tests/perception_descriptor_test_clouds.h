@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/scan.h"
+#include "perception/neighbors.h"
 
 namespace ironkit::testing {
 
@@ -92,6 +93,19 @@ inline std::vector<Vec3f> Roof(double half_width, double length, double step) {
                           static_cast<float>(0.8 - std::abs(x)));
   }
   return points;
+}
+
+// Ball sizes (the point included) per input point, from the grid's exact balls.
+inline std::vector<int> BallSizes(const std::vector<Vec3f>& points, double radius,
+                                  int cells_per_radius = 0) {
+  const BallGrid grid(points, radius, cells_per_radius);
+  std::vector<int> sizes(points.size());
+  std::vector<std::uint32_t> ball;
+  for (std::uint32_t k = 0; k < grid.num_points(); ++k) {
+    grid.BallOf(k, &ball);
+    sizes[grid.order()[k]] = static_cast<int>(ball.size());
+  }
+  return sizes;
 }
 
 }  // namespace ironkit::testing

@@ -13,18 +13,6 @@
 namespace ironkit {
 namespace {
 
-// Ball sizes per input point from the grid (BallOf), for comparison with the kd-tree.
-std::vector<int> GridBallSizes(const std::vector<Vec3f>& points, double radius, int cpr) {
-  const BallGrid grid(points, radius, cpr);
-  std::vector<int> sizes(points.size());
-  std::vector<std::uint32_t> ball;
-  for (std::uint32_t k = 0; k < grid.num_points(); ++k) {
-    grid.BallOf(k, &ball);
-    sizes[grid.order()[k]] = static_cast<int>(ball.size());
-  }
-  return sizes;
-}
-
 std::vector<int> KdTreeBallSizes(const std::vector<Vec3f>& points, double radius) {
   // With all normals finite, ComputeWildPcl's k is the kd-tree radiusSearch result size.
   std::vector<Vec3f> normals(points.size(), Vec3f::UnitZ());
@@ -41,16 +29,16 @@ TEST(BallGrid, LatticeWithPointsExactlyAtTheRadiusMatchesKdTree) {
   // float rounding decides, and the grid must decide like FLANN.
   const auto points = testing::Plane(40, 0.005);
   for (int cpr : {0, 1, 3, 8}) {
-    EXPECT_EQ(GridBallSizes(points, 0.01, cpr), KdTreeBallSizes(points, 0.01)) << "cpr " << cpr;
+    EXPECT_EQ(testing::BallSizes(points, 0.01, cpr), KdTreeBallSizes(points, 0.01)) << "cpr " << cpr;
   }
 }
 
 TEST(BallGrid, RandomAndSparseCloudsMatchKdTree) {
   const auto surface = testing::RandomSurface(4000, 7);
-  EXPECT_EQ(GridBallSizes(surface, 0.02, 0), KdTreeBallSizes(surface, 0.02));
-  EXPECT_EQ(GridBallSizes(surface, 0.02, 5), KdTreeBallSizes(surface, 0.02));
+  EXPECT_EQ(testing::BallSizes(surface, 0.02, 0), KdTreeBallSizes(surface, 0.02));
+  EXPECT_EQ(testing::BallSizes(surface, 0.02, 5), KdTreeBallSizes(surface, 0.02));
   const auto sparse = testing::SparseCube(500, 3);
-  EXPECT_EQ(GridBallSizes(sparse, 0.015, 0), KdTreeBallSizes(sparse, 0.015));
+  EXPECT_EQ(testing::BallSizes(sparse, 0.015, 0), KdTreeBallSizes(sparse, 0.015));
 }
 
 TEST(BallGrid, BallOfIsTheBruteForceBall) {

@@ -4,23 +4,11 @@
 #include <cmath>
 
 #include "core/check.h"
-#include "perception/neighbors.h"
 #include "perception/normals.h"
 #include "perception_descriptor_test_clouds.h"
 
 namespace ironkit {
 namespace {
-
-std::vector<int> BallSizes(const std::vector<Vec3f>& points, double radius) {
-  const BallGrid grid(points, radius);
-  std::vector<int> sizes(points.size());
-  std::vector<std::uint32_t> ball;
-  for (std::uint32_t k = 0; k < grid.num_points(); ++k) {
-    grid.BallOf(k, &ball);
-    sizes[grid.order()[k]] = static_cast<int>(ball.size());
-  }
-  return sizes;
-}
 
 // Compares the fast normals with the PCL way: identical NaN pattern; component and
 // curvature differences within `tol` for points whose ball holds >= min_ball points.
@@ -28,7 +16,7 @@ void ExpectAgreesWithPcl(const std::vector<Vec3f>& points, const NormalOptions& 
                          double tol, int min_ball) {
   const NormalsResult fast = EstimateNormals(points, options);
   const NormalsResult pcl = EstimateNormalsPcl(points, options);
-  const std::vector<int> ball = BallSizes(points, options.radius);
+  const std::vector<int> ball = testing::BallSizes(points, options.radius);
   ASSERT_EQ(fast.normals.size(), points.size());
   ASSERT_EQ(pcl.normals.size(), points.size());
   int compared = 0;
