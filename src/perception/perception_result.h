@@ -28,6 +28,7 @@ struct PerceptionResult {
   std::vector<std::uint32_t> plane_inliers;  // indices into Scan::points
 
   // Garment: indices into Scan::points, and per garment point data (same order).
+  double colour_separation = 0.0;  // garment vs board colour separation (segmentation)
   std::vector<std::uint32_t> garment;
   std::vector<Vec3f> garment_board;      // positions in the board frame
   std::vector<Vec3f> garment_normals;    // board frame, NaN where undefined

@@ -117,10 +117,15 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   const SegmentationResult seg =
       SegmentGarment(points_board, scan.has_colors() ? scan.colors : grey, candidates, options.segmentation);
   clock.Stage("segmentation");
+  result.colour_separation = seg.colour_separation;
   if (seg.garment.empty()) {
     result.status = PerceptionStatus::kNoGarment;
-    result.message = "no garment cluster of >= " + std::to_string(options.segmentation.min_cluster_size) +
-                     " points among " + std::to_string(candidates.size()) + " board-plane points";
+    result.message = seg.colour_separation < options.segmentation.min_colour_separation
+                         ? "no garment: the board-plane points do not split into two colours (separation " +
+                               std::to_string(seg.colour_separation) + " < " +
+                               std::to_string(options.segmentation.min_colour_separation) + ")"
+                         : "no garment cluster of >= " + std::to_string(options.segmentation.min_cluster_size) +
+                               " points among " + std::to_string(candidates.size()) + " board-plane points";
     clock.Finish();
     return result;
   }

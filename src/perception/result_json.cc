@@ -50,6 +50,7 @@ json ToJson(const PerceptionResult& r, const Scan& scan, const PerceptionOptions
   j["plane"] = {r.plane_scan[0], r.plane_scan[1], r.plane_scan[2], r.plane_scan[3]};
   j["plane_inliers"] = r.plane_inliers.size();
   j["garment_points"] = r.garment.size();
+  j["colour_separation"] = r.colour_separation;
   j["wrinkleness"] = r.wrinkleness;
   j["wrinkle_pixels"] = r.wrinkle_pixels;
   j["grid"] = r.grid.cols > 0 ? ToJson(r.grid) : json(nullptr);

@@ -22,6 +22,7 @@ void SegmentationOptions::Check() const {
   IRONKIT_CHECK_OPTION(attempts >= 1, "segmentation.attempts", attempts, ">= 1");
   IRONKIT_CHECK_OPTION(max_iterations >= 1, "segmentation.max_iterations", max_iterations, ">= 1");
   IRONKIT_CHECK_OPTION(cluster_tolerance > 0, "segmentation.cluster_tolerance", cluster_tolerance, "> 0");
+  IRONKIT_CHECK_OPTION(min_colour_separation >= 0, "segmentation.min_colour_separation", min_colour_separation, ">= 0");
   IRONKIT_CHECK_OPTION(height_scale > 0, "segmentation.height_scale", height_scale, "> 0");
   IRONKIT_CHECK_OPTION(height_cap > 0, "segmentation.height_cap", height_cap, "> 0");
   IRONKIT_CHECK_OPTION(min_cluster_size >= 1, "segmentation.min_cluster_size", min_cluster_size, ">= 1");
@@ -178,6 +179,27 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     }
   }
   result.garment_cluster = garment;
+  {
+    // Colour separation of the garment cluster from the rest (HSV cone, pooled std).
+    Eigen::Vector3d sum[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    Eigen::Vector3d sq[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    double cnt[2] = {0, 0};
+    for (std::size_t r = 0; r < candidates.size(); ++r) {
+      const auto hsv = RgbToHsv(colors[candidates[r]]);
+      const Eigen::Vector3d c(hsv[1] * std::cos(2 * M_PI * hsv[0]), hsv[1] * std::sin(2 * M_PI * hsv[0]), hsv[2]);
+      const int g = clusters.labels[r] == garment ? 0 : 1;
+      sum[g] += c;
+      sq[g] += c.cwiseProduct(c);
+      cnt[g] += 1;
+    }
+    if (cnt[0] > 0 && cnt[1] > 0) {
+      const Eigen::Vector3d m0 = sum[0] / cnt[0], m1 = sum[1] / cnt[1];
+      const double var0 = (sq[0] / cnt[0] - m0.cwiseProduct(m0)).sum();
+      const double var1 = (sq[1] / cnt[1] - m1.cwiseProduct(m1)).sum();
+      result.colour_separation = (m0 - m1).norm() / std::sqrt(std::max(1e-12, 0.5 * (var0 + var1)));
+    }
+  }
+  if (result.colour_separation < options.min_colour_separation) return result;
   std::vector<std::uint32_t> members;
   for (std::size_t r = 0; r < candidates.size(); ++r)
     if (clusters.labels[r] == garment) members.push_back(candidates[r]);

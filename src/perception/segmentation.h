@@ -45,6 +45,13 @@ struct SegmentationOptions {
   // than any other cluster's, and that connect to the garment (cluster_tolerance), are added.
   bool include_overhang = true;
   double overhang_depth = 0.4;  // m below the board plane
+  // The paper assumes garment and board are separable by colour. The separation of the two
+  // clusters' mean colours (HSV cone) in units of their pooled standard deviation must reach
+  // this, else there is no garment (a uniform or textured surface split in two by k-means).
+  // Off by default: measured 2.7-36 on every synthetic scan (tune, paper10, hard, mixed) and
+  // 1.8-2.5 on the two real table clouds without a garment; the margin is too thin to trust
+  // on real textured garments. result.json reports the value (colour_separation).
+  double min_colour_separation = 0.0;
   // Points kept for segmentation: board-frame height >= min_height (authors: -0.01 m).
   double min_height = -0.01;
   // Euclidean cleanup (authors): tolerance 5 mm, clusters of >= 100 points, keep largest.
@@ -58,6 +65,7 @@ struct SegmentationResult {
   std::vector<int> cluster_of;         // k-means cluster per candidate (diagnostics)
   int garment_cluster = -1;
   std::size_t candidates = 0;
+  double colour_separation = 0.0;  // see SegmentationOptions::min_colour_separation
 };
 
 // points_board: points in the board frame (z = height above the plane), colors per point.
