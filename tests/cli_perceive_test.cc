@@ -83,7 +83,7 @@ TEST_F(Cli, PerceiveWritesResultsOnASyntheticRidge) {
   mesh.points = scene.points;
   mesh.colors = scene.colors;
   ironkit::WritePly(Path("ridge.ply"), mesh);
-  const RunResult r = RunIronkit("perceive " + Path("ridge.ply") + " -o " + Path("out"));
+  const RunResult r = RunIronkit("perceive " + Path("ridge.ply") + " -o " + Path("out") + " --detector wild");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* f : {"result.json", "garment.ply", "wild.tif", "mask.png", "wrinkles.png", "skeleton.png", "path.csv"})
     EXPECT_TRUE(fs::exists(Path("out/") + f)) << f;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "perception/detectors.h"
 #include "cli/perceive_output.h"
 #include "control/arm_log.h"
 #include "control/controller.h"
@@ -323,7 +324,7 @@ double Mean(const std::vector<double>& v) {
 
 int RunIron(int argc, char** argv) {
   CLI::App app{kHelp, "ironkit iron"};
-  std::string detector = "wild", perception_config;
+  std::string detector = kCommandLineDefaultDetector, perception_config;
   std::vector<std::string> perception_set;
   std::string arm = "mock", outdir, scan_path, strategy = "velocity", robot, up, preset = "paper10";
   std::uint64_t scene_seed = 1;
@@ -349,7 +350,7 @@ int RunIron(int argc, char** argv) {
       ->expected(2);
   app.add_option("--max-piece-length", cfg.max_piece_length, "m of path ironed per base placement (default 0.3)");
   app.add_option("--board-below-waist", cfg.board_below_waist, "m, board top below the waist while ironing (default 0.18)");
-  app.add_option("--detector", detector, "wrinkle detector of the perception (default wild, the paper's)");
+  app.add_option("--detector", detector, "wrinkle detector of the perception (default height; wild = the paper's)");
   app.add_option("--perception-config", perception_config, "JSON perception options (as ironkit perceive --print-options)");
   app.add_option("--set", perception_set, "override one perception option, e.g. --set region.lower_threshold=0.3");
   app.add_option("-o,--output", outdir, "output directory");

@@ -26,7 +26,9 @@ int RunPerceive(int argc, char** argv) {
       "Stages: board-plane RANSAC -> k-means garment segmentation -> Euclidean cleanup -> normals ->\n"
       "descriptor (WiLD) -> top-view projection -> closing -> thresholds -> Zhang-Suen skeleton -> path.\n"
       "Defaults are the paper's (III-B): RANSAC 0.02, normal radius 0.02, WiLD radius 0.03,\n"
-      "thresholds 0.4 < WiLD < 0.95, erosion element 11. Exit: 0 done (any status), 1 error, 2 usage.",
+      "thresholds 0.4 < WiLD < 0.95, erosion element 11 (--detector wild). The default detector is\n"
+      "'height' (relief above the flat cloth; better than WiLD on every split we measured, see README).\n"
+      "Exit: 0 done (any status), 1 error, 2 usage.",
       "ironkit perceive"};
   std::string scan_path, outdir, config, robot, up, detector;
   std::vector<std::string> settings;
@@ -35,7 +37,7 @@ int RunPerceive(int argc, char** argv) {
   std::string figures;
   app.add_option("SCAN", scan_path, "input scan (.ply ascii/binary, .pcd)")->required();
   app.add_option("-o,--output", outdir, "output directory (result.json, garment.ply, images, path.csv)")->required();
-  app.add_option("--detector", detector, "wrinkle detector (default wild): " + [] {
+  app.add_option("--detector", detector, "wrinkle detector (default height; wild = the paper's method): " + [] {
     std::string s;
     for (const auto& n : RegisteredDetectors()) s += (s.empty() ? "" : ", ") + n;
     return s;

@@ -126,7 +126,7 @@ int RunRender(int argc, char** argv) {
   app.add_option("--title", title, "figure title (default: the figure's own)");
   app.add_option("--point-size", point_size, "point size in pixels (default 0 = from the point density)");
   app.add_option("--range", range, "colour range LO,HI of wild3d/wild2d (default: the data's)");
-  app.add_option("--detector", detector, "wrinkle detector when INPUT is a scan (default wild)");
+  app.add_option("--detector", detector, "wrinkle detector when INPUT is a scan (default height; wild = the paper's)");
   app.add_option("--config", config, "perception options JSON when INPUT is a scan");
   app.add_option("--set", settings, "override one perception option, e.g. --set region.lower_threshold=0.3");
   app.add_option("--up", up, "up axis of the scan frame, e.g. 0,-1,0 (default 0,0,1)");

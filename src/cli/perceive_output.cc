@@ -82,7 +82,7 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
                                         const std::vector<std::string>& settings,
                                         const std::string& robot_from_scan_file, const std::string& up,
                                         int threads) {
-  PerceptionOptions options = DefaultOptionsFor(detector.empty() ? "wild" : detector);
+  PerceptionOptions options = DefaultOptionsFor(detector.empty() ? kCommandLineDefaultDetector : detector);
   if (!config_file.empty()) {
     const nlohmann::json j = ReadJsonFile(config_file);
     // A config may name a detector: start from that detector's defaults.

@@ -42,6 +42,13 @@ struct DetectorInfo {
   std::function<cv::Mat(const DetectorImageInput&, cv::Mat* shown)> region;
 };
 
+// The detector the command line uses when none is named (perceive, iron, render). Not the
+// paper's WiLD: "height" scored a higher mean JSI than WiLD on every split measured (tune,
+// paper10, two mixed and two hard synthetic sets, see README) and is the one whose path lets
+// the mock closed loop converge. PerceptionOptions keeps "wild" as the library default, the
+// paper's method, and `--detector wild` selects it.
+inline constexpr const char* kCommandLineDefaultDetector = "height";
+
 const std::vector<DetectorInfo>& Detectors();
 const DetectorInfo* FindDetector(const std::string& name);  // nullptr if unknown
 std::vector<std::string> RegisteredDetectors();
