@@ -76,7 +76,7 @@ int RunEval(int argc, char** argv) {
       "ironkit eval"};
   std::vector<std::string> datasets, gates, settings;
   std::string outdir, descriptors_arg = "wild,rsd", config, label_field = "label", tune, reference,
-                      up, figures_arg = "labels";
+                      up, figures_arg = "labels,wild2d";
   bool no_tune = false, quiet = false, progress = false, no_figures = false;
   int jobs = 1, threads = 0;
   double sweep_step = 0.05;
@@ -327,6 +327,42 @@ int RunEval(int argc, char** argv) {
     const eval::DatasetEval result = eval::EvaluateDataset(set, run);
     for (const eval::ScanEval& s : result.scans)
       if (!s.figures.empty()) inputs.figures.per_scan[s.entry.name] = s.figures;
+#ifdef IRONKIT_HAVE_RENDER
+    if (!no_figures && !result.scans.empty()) {
+      // Table I as charts: per-experiment JSI and descriptor time, one bar group per scan.
+      const std::string fig_dir = (fs::path(out) / "figures").string();
+      fs::create_directories(fig_dir, ec);
+      render::BarChart jsi{"Table I: JSI per experiment", "experiment", "JSI (%)", {}, {}};
+      render::BarChart time{"Table I: descriptor time per experiment", "experiment", "normals + descriptor (s)", {}, {}};
+      for (std::size_t i = 0; i < result.scans.size(); ++i) {
+        jsi.categories.push_back("#" + std::to_string(i + 1));
+        time.categories.push_back("#" + std::to_string(i + 1));
+      }
+      for (const std::string& d : descriptors) {
+        render::BarSeries js{d, {}}, ts{d, {}};
+        for (const eval::ScanEval& sc : result.scans) {
+          const auto it = sc.descriptors.find(d);
+          const bool has = it != sc.descriptors.end();
+          js.values.push_back(has && it->second.scores.jsi ? 100.0 * *it->second.scores.jsi : 0.0);
+          ts.values.push_back(has && it->second.descriptor_time_s ? *it->second.descriptor_time_s : 0.0);
+        }
+        jsi.series.push_back(js);
+        time.series.push_back(ts);
+      }
+      try {
+        render::FigureOptions fo;
+        fo.width = 1000;
+        fo.height = 500;
+        const std::string jsi_png = (fs::path(fig_dir) / "table1_jsi.png").string();
+        const std::string time_png = (fs::path(fig_dir) / "table1_time.png").string();
+        render::WriteFigure(jsi_png, render::RenderBarChart(jsi, fo));
+        render::WriteFigure(time_png, render::RenderBarChart(time, fo));
+        inputs.figures.global = {jsi_png, time_png};
+      } catch (const std::exception& e) {
+        log::Warning(std::string("charts failed: ") + e.what());
+      }
+    }
+#endif
 
     // Gates.
     for (const eval::Gate& g : parsed_gates) {
