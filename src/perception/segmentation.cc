@@ -28,6 +28,11 @@ void SegmentationOptions::Check() const {
   IRONKIT_CHECK_OPTION(min_cluster_size >= 1, "segmentation.min_cluster_size", min_cluster_size, ">= 1");
 }
 
+// The most expensive stage of `perceive` (measured: 0.3 s of 0.6 s on a 100k-vertex synthetic
+// KinectFusion scan, 2.0 s of 2.5 s at 533k vertices, 10.5 s of 13 s on a 1M-point dense
+// scene): PCL's EuclideanClusterExtraction runs a kd-tree radius search per candidate point,
+// and it runs twice with include_overhang. Kept as PCL's well-tested implementation because the
+// whole pipeline is still far below the descriptor's PCL-way cost (2.5 s vs 323 s at 533k).
 std::vector<std::uint32_t> LargestEuclideanCluster(const std::vector<Vec3f>& points,
                                                    const std::vector<std::uint32_t>& subset,
                                                    double tolerance, int min_size) {
