@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "cli/cli_common.h"
 #include "cli/commands.h"
 #include "cli/perceive_output.h"
 #include "core/check.h"
@@ -115,14 +116,7 @@ int RunEval(int argc, char** argv) {
   app.add_flag("--no-figures", no_figures, "no figures");
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force the progress bar on stderr even when not a terminal");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  if (quiet) log::SetLevel(log::Level::kQuiet);
-  if (progress) log::SetProgress(true);
-  if (threads > 0) SetDefaultThreads(threads);
+  if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
 
   // Descriptors.
   std::vector<std::string> descriptors =

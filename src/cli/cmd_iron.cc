@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli/cli_common.h"
 #include "cli/commands.h"
 #include "perception/detectors.h"
 #include "cli/perceive_output.h"
@@ -356,13 +357,7 @@ int RunIron(int argc, char** argv) {
   app.add_option("-o,--output", outdir, "output directory");
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force progress lines on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  if (quiet) log::SetLevel(log::Level::kQuiet);
-  if (progress) log::SetProgress(true);
+  if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress); rc >= 0) return rc;
   cfg.reach_centre = Eigen::Vector2d(reach[0], reach[1]);
   cfg.seed = scene_seed;
 

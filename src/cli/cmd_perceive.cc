@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "cli/cli_common.h"
 #include "cli/commands.h"
 #include "cli/perceive_output.h"
 #include "core/check.h"
@@ -55,14 +56,7 @@ int RunPerceive(int argc, char** argv) {
   app.add_flag("--print-options", print_options, "print the options actually used as JSON and exit");
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  if (quiet) log::SetLevel(log::Level::kQuiet);
-  if (progress) log::SetProgress(true);
-  if (threads > 0) SetDefaultThreads(threads);
+  if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
   const PerceptionOptions options = LoadPerceptionOptions(detector, config, settings, robot, up, threads);
   if (print_options) {
     std::printf("%s\n", ToJson(options).dump(2).c_str());

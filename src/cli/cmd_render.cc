@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_common.h"
 #include "cli/commands.h"
 #include "cli/perceive_output.h"
 #include "core/check.h"
@@ -134,14 +135,7 @@ int RunRender(int argc, char** argv) {
   app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  if (quiet) log::SetLevel(log::Level::kQuiet);
-  if (progress) log::SetProgress(true);
-  if (threads > 0) SetDefaultThreads(threads);
+  if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
 
   render::FigureOptions options;
   ParseSize(size, &options);

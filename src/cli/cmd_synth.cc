@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "cli/cli_common.h"
 #include "cli/commands.h"
 #include "core/check.h"
 #include "core/log.h"
@@ -47,13 +48,7 @@ int RunSynth(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  if (quiet) log::SetLevel(log::Level::kQuiet);
-  if (progress) log::SetProgress(true);
+  if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress); rc >= 0) return rc;
   if (options.threads > 0) SetDefaultThreads(options.threads);
   options.Check();
   std::error_code ec;

@@ -1,0 +1,27 @@
+// What every subcommand does with its command line: parse with CLI11, turn --help and usage
+// errors into exit codes, and apply the shared --quiet / --progress / --threads flags.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include "core/log.h"
+#include "core/threads.h"
+
+namespace ironkit::cli {
+
+// Returns -1 when the command should run, else the exit code to return (0 after --help,
+// 2 after a usage error). The flags are read after parsing (they are bound to app options).
+inline int ParseCommandLine(CLI::App& app, int argc, char** argv, const bool& quiet, const bool& progress,
+                            const int* threads = nullptr) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (quiet) log::SetLevel(log::Level::kQuiet);
+  if (progress) log::SetProgress(true);
+  if (threads && *threads > 0) SetDefaultThreads(*threads);
+  return -1;
+}
+
+}  // namespace ironkit::cli
