@@ -79,6 +79,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("region.lower_threshold", o.region.lower_threshold);
   f("region.upper_threshold", o.region.upper_threshold);
   f("region.min_blob_area_m2", o.region.min_blob_area_m2);
+  f("region.min_blob_relief", o.region.min_blob_relief);
   f("path.authors_start_end", o.path.authors_start_end);
 }
 

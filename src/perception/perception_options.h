@@ -50,6 +50,12 @@ struct RegionOptions {
   // Blobs smaller than this area are sensor-noise specks, not wrinkles (not in the paper;
   // min-max normalisation alone always finds something). 4 cm^2 = 16 pixels of 5 mm.
   double min_blob_area_m2 = 4e-4;
+  // The "no wrinkle" decision shared by every detector (not in the paper): a blob is kept only
+  // if the cloth under it rises at least this much above the locally flat cloth (the relief of
+  // detector "height", perception/detector_height.h). Flat garments have no such relief, so
+  // their wrinkleness is exactly 0 whatever the descriptor's normalisation does; 4 mm is the
+  // noise-safe seed height measured on datasets/tune. 0 = the paper's behaviour.
+  double min_blob_relief = 0.004;  // m
   // Authors: only the largest blob, filled, is kept for the skeleton; the region used for
   // wrinkleness keeps all blobs either way.
   void Check() const;

@@ -14,6 +14,7 @@ void RegionOptions::Check() const {
   IRONKIT_CHECK_OPTION(lower_threshold < upper_threshold, "region.lower_threshold", lower_threshold,
                        "< region.upper_threshold");
   IRONKIT_CHECK_OPTION(min_normalization_span >= 0, "region.min_normalization_span", min_normalization_span, ">= 0");
+  IRONKIT_CHECK_OPTION(min_blob_relief >= 0, "region.min_blob_relief", min_blob_relief, ">= 0");
   IRONKIT_CHECK_OPTION(min_blob_area_m2 >= 0, "region.min_blob_area_m2", min_blob_area_m2, ">= 0");
 }
 
