@@ -50,8 +50,10 @@ std::vector<Scores> SweepScan(const Scan& scan, const PerceptionResult& result,
   PerceptionResult view;  // only the fields DetectedInputMask reads
   view.garment = result.garment;
   for (const ThresholdPair& t : grid) {
-    const cv::Mat rgn =
-        ThresholdRegion(result.normalized_image, result.inner_mask, t.lower, t.upper, min_px);
+    cv::Mat rgn = ThresholdRegion(result.normalized_image, result.inner_mask, t.lower, t.upper, min_px);
+    // The pipeline's shared no-wrinkle decision, as in RunPerception.
+    if (region.min_blob_relief > 0 && !result.relief_image.empty())
+      ApplyReliefGate(rgn, result.relief_image, region.min_blob_relief);
     const std::uint8_t* px = rgn.ptr<std::uint8_t>(0);  // continuous (freshly allocated)
     view.garment_wrinkle.assign(result.garment.size(), 0);
     for (std::size_t g = 0; g < result.garment.size(); ++g) {

@@ -42,6 +42,7 @@ struct PerceptionResult {
   cv::Mat mask;               // CV_8U 0/255: a garment point projected here
   cv::Mat inner_mask;         // CV_8U 0/255: mask after closing (border removed)
   cv::Mat wrinkle_region;     // CV_8U 0/255: all blobs kept (after min area)
+  cv::Mat relief_image;       // CV_32F m, relief above the flat cloth (when the relief gate ran)
   cv::Mat skeleton;           // CV_8U 0/255: skeleton of the blob the path follows
   std::vector<cv::Point> contour;  // garment contour (of inner_mask), pixel coordinates
 

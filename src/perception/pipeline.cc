@@ -174,24 +174,8 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   }
   if (options.region.min_blob_relief > 0 && cv::countNonZero(region.region) > 0) {
     // Shared no-wrinkle decision: drop blobs without relief (see RegionOptions::min_blob_relief).
-    const cv::Mat relief = ReliefImage(projection.height, projection.mask, grid.pixel_size, options.height);
-    cv::Mat labels;
-    const int n = cv::connectedComponents(region.region, labels, 8, CV_32S);
-    std::vector<float> peak(n, 0.0f);
-    for (int r = 0; r < labels.rows; ++r)
-      for (int c = 0; c < labels.cols; ++c) {
-        const int l = labels.at<int>(r, c);
-        const float v = relief.at<float>(r, c);
-        if (l > 0 && std::isfinite(v)) peak[l] = std::max(peak[l], v);
-      }
-    int kept = 0;
-    std::vector<char> keep(n, 0);
-    for (int l = 1; l < n; ++l)
-      if (peak[l] >= options.region.min_blob_relief) keep[l] = 1, ++kept;
-    for (int r = 0; r < labels.rows; ++r)
-      for (int c = 0; c < labels.cols; ++c)
-        if (!keep[labels.at<int>(r, c)]) region.region.at<std::uint8_t>(r, c) = 0;
-    region.blobs = kept;
+    result.relief_image = ReliefImage(projection.height, projection.mask, grid.pixel_size, options.height);
+    region.blobs = ApplyReliefGate(region.region, result.relief_image, options.region.min_blob_relief);
     region.largest_blob = LargestBlobFilled(region.region);
   }
   result.inner_mask = region.inner_mask;

@@ -85,6 +85,26 @@ cv::Mat ThresholdRegion(const cv::Mat& normalized, const cv::Mat& inner_mask, do
   return region;
 }
 
+int ApplyReliefGate(cv::Mat& region, const cv::Mat& relief, double min_relief) {
+  cv::Mat labels;
+  const int n = cv::connectedComponents(region, labels, 8, CV_32S);
+  std::vector<float> peak(n, 0.0f);
+  for (int r = 0; r < labels.rows; ++r)
+    for (int c = 0; c < labels.cols; ++c) {
+      const int l = labels.at<int>(r, c);
+      const float v = relief.at<float>(r, c);
+      if (l > 0 && std::isfinite(v)) peak[l] = std::max(peak[l], v);
+    }
+  int kept = 0;
+  std::vector<char> keep(n, 0);
+  for (int l = 1; l < n; ++l)
+    if (peak[l] >= min_relief) keep[l] = 1, ++kept;
+  for (int r = 0; r < labels.rows; ++r)
+    for (int c = 0; c < labels.cols; ++c)
+      if (!keep[labels.at<int>(r, c)]) region.at<std::uint8_t>(r, c) = 0;
+  return kept;
+}
+
 cv::Mat LargestBlobFilled(const cv::Mat& binary) {
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(binary.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);

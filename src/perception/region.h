@@ -30,6 +30,11 @@ cv::Mat ThresholdRegion(const cv::Mat& normalized, const cv::Mat& inner_mask, do
 Region ExtractWrinkleRegion(const cv::Mat& values, const cv::Mat& mask, double pixel_size,
                             const RegionOptions& options);
 
+// Removes the blobs of `region` (CV_8U 0/255, in place) whose highest relief (CV_32F, m, NaN
+// allowed) is below min_relief; returns the number of blobs kept. See
+// RegionOptions::min_blob_relief.
+int ApplyReliefGate(cv::Mat& region, const cv::Mat& relief, double min_relief);
+
 // Filled largest 8-connected blob of a binary image (empty image if none).
 cv::Mat LargestBlobFilled(const cv::Mat& binary);
 
