@@ -21,4 +21,9 @@ std::array<double, 3> RgbToHsv(const Rgb& rgb) {
   return {h, s, mx};
 }
 
+Eigen::Vector3d HsvCone(const Rgb& rgb) {
+  const auto hsv = RgbToHsv(rgb);
+  return {hsv[1] * std::cos(2 * M_PI * hsv[0]), hsv[1] * std::sin(2 * M_PI * hsv[0]), hsv[2]};
+}
+
 }  // namespace ironkit

@@ -107,10 +107,8 @@ DetectorInfo HeightDetector() {
   };
   d.thresholds_source = "absolute heights; extent_fraction tuned on datasets/tune";
   d.region = [](const DetectorImageInput& in, cv::Mat* shown) {
-    const HeightDetectorOptions& o = in.options.height;
-    const cv::Mat relief = ReliefImage(in.projection.height, in.projection.mask, in.projection.grid.pixel_size, o);
-    if (shown) *shown = relief;
-    return HysteresisRegion(relief, in.inner_mask, o);
+    if (shown) *shown = in.relief;
+    return HysteresisRegion(in.relief, in.inner_mask, in.options.height);
   };
   return d;
 }

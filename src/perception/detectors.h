@@ -25,6 +25,7 @@ struct DetectorImageInput {
   const std::vector<float>& values;  // the detector's per-point values
   const Projection& projection;      // values, height, mask images on the grid
   const cv::Mat& inner_mask;
+  const cv::Mat& relief;  // CV_32F m: relief above the flat cloth (perception/detector_height.h)
   const PerceptionOptions& options;
 };
 

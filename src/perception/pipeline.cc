@@ -11,7 +11,6 @@
 #include "perception/board_frame.h"
 #include "perception/detector_height.h"
 #include "perception/detectors.h"
-#include <opencv2/imgproc.hpp>
 #include "perception/projection.h"
 #include "perception/region.h"
 #include "perception/skeleton_path.h"
@@ -160,10 +159,15 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
 
   // 5. Mask closing, normalisation, thresholds (or the detector's own region stage).
   Region region = ExtractWrinkleRegion(projection.values, projection.mask, grid.pixel_size, options.region);
+  // The cloth's relief, computed once: the "height" detector's input and the shared
+  // no-wrinkle decision's measure.
+  if (detector.region || options.region.min_blob_relief > 0)
+    result.relief_image = ReliefImage(projection.height, projection.mask, grid.pixel_size, options.height);
   if (detector.region) {
     cv::Mat shown;
     const cv::Mat raw = detector.region(
-        DetectorImageInput{result.garment_board, result.descriptor, projection, region.inner_mask, options}, &shown);
+        DetectorImageInput{result.garment_board, result.descriptor, projection, region.inner_mask,
+                           result.relief_image, options}, &shown);
     const int min_pixels = static_cast<int>(
         std::ceil(options.region.min_blob_area_m2 / (grid.pixel_size * grid.pixel_size)));
     cv::Mat as_float;
@@ -174,7 +178,6 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   }
   if (options.region.min_blob_relief > 0 && cv::countNonZero(region.region) > 0) {
     // Shared no-wrinkle decision: drop blobs without relief (see RegionOptions::min_blob_relief).
-    result.relief_image = ReliefImage(projection.height, projection.mask, grid.pixel_size, options.height);
     region.blobs = ApplyReliefGate(region.region, result.relief_image, options.region.min_blob_relief);
     region.largest_blob = LargestBlobFilled(region.region);
   }

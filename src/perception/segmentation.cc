@@ -190,8 +190,7 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     Eigen::Vector3d sq[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     double cnt[2] = {0, 0};
     for (std::size_t r = 0; r < candidates.size(); ++r) {
-      const auto hsv = RgbToHsv(colors[candidates[r]]);
-      const Eigen::Vector3d c(hsv[1] * std::cos(2 * M_PI * hsv[0]), hsv[1] * std::sin(2 * M_PI * hsv[0]), hsv[2]);
+      const Eigen::Vector3d c = HsvCone(colors[candidates[r]]);
       const int g = clusters.labels[r] == garment ? 0 : 1;
       sum[g] += c;
       sq[g] += c.cwiseProduct(c);
@@ -213,10 +212,7 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   if (!paper && !result.garment.empty()) result.garment = FillMaskHoles(points_board, candidates, result.garment);
   if (!paper && options.include_overhang && !result.garment.empty()) {
     // Colour centres (HSV cone) per cluster, then the colour-matching points below the board.
-    const auto cone = [&](std::uint32_t i) {
-      const auto hsv = RgbToHsv(colors[i]);
-      return Eigen::Vector3d(hsv[1] * std::cos(2 * M_PI * hsv[0]), hsv[1] * std::sin(2 * M_PI * hsv[0]), hsv[2]);
-    };
+    const auto cone = [&](std::uint32_t i) { return HsvCone(colors[i]); };
     std::vector<Eigen::Vector3d> centre(options.clusters, Eigen::Vector3d::Zero());
     std::vector<double> n(options.clusters, 0.0);
     for (std::size_t r = 0; r < candidates.size(); ++r) {
