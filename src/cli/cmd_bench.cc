@@ -42,12 +42,13 @@ struct DiffStats {
   std::size_t compared = 0;
   std::size_t nan_mismatch = 0;  // defined in one, NaN in the other
   double max = 0.0;
+  std::size_t max_at = 0;      // input index of the largest |difference|
   double p999 = 0.0;           // 99.9th percentile of |difference|
   double max_enough = 0.0;     // max over points with >= min_neighbors neighbours
   std::size_t over_1e4 = 0;    // points with |difference| > 1e-4
   nlohmann::json Json() const {
     return {{"compared", compared}, {"nan_mismatch", nan_mismatch}, {"max", max},
-            {"p99_9", p999},        {"max_enough_neighbors", max_enough},
+            {"max_at_vertex", max_at}, {"p99_9", p999},        {"max_enough_neighbors", max_enough},
             {"over_1e-4", over_1e4}};
   }
 };
@@ -67,7 +68,10 @@ DiffStats Compare(const std::vector<Value>& a, const std::vector<Value>& b, Diff
       continue;
     }
     d.push_back(v);
-    s.max = std::max(s.max, v);
+    if (v > s.max) {
+      s.max = v;
+      s.max_at = i;
+    }
     if (v > 1e-4) ++s.over_1e4;
     if (enough(i)) s.max_enough = std::max(s.max_enough, v);
   }
@@ -126,7 +130,7 @@ int RunBench(int argc, char** argv) {
                  "run the fast path this many times and report the fastest (default 1; the PCL way runs once)")
       ->check(CLI::PositiveNumber);
   app.add_option("--min-neighbors", min_neighbors,
-                 "WiLD neighbours a point needs to count as 'enough' in max_enough (default 20)")
+                 "neighbours a point needs in both its normal ball and its WiLD ball to count as 'enough' in max_enough (default 20)")
       ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
@@ -221,7 +225,11 @@ int RunBench(int argc, char** argv) {
     out["ratio"] = {{"normals", pcl_normals_s / normals_s},
                     {"wild", pcl_wild_s / wild_s},
                     {"normals_plus_wild", (pcl_normals_s + pcl_wild_s) / (normals_s + wild_s)}};
-    const auto enough = [&](std::size_t i) { return counts[i] >= min_neighbors; };
+    // Enough support for both balls: a normal from a handful of points (the sparse floor)
+    // is where float summation order shows, in the normal and in its own WiLD value.
+    const auto enough = [&](std::size_t i) {
+      return counts[i] >= min_neighbors && normals.neighbors[i] >= min_neighbors;
+    };
     out["diff"] = {
         {"normal_component",
          Compare(normals.normals, pcl_normals.normals,
@@ -259,8 +267,8 @@ int RunBench(int argc, char** argv) {
                 r["normals_plus_wild"].get<double>());
     for (const char* key : {"normal_component", "curvature", "wild"}) {
       const auto& d = out["diff"][key];
-      std::printf("  |diff| %-16s max %.3g  p99.9 %.3g  max(k>=%d) %.3g  >1e-4: %zu  NaN mismatch: %zu  (%zu compared)\n",
-                  key, d["max"].get<double>(), d["p99_9"].get<double>(), min_neighbors,
+      std::printf("  |diff| %-16s max %.3g (vertex %zu)  p99.9 %.3g  max(k>=%d) %.3g  >1e-4: %zu  NaN mismatch: %zu  (%zu compared)\n",
+                  key, d["max"].get<double>(), d["max_at_vertex"].get<std::size_t>(), d["p99_9"].get<double>(), min_neighbors,
                   d["max_enough_neighbors"].get<double>(), d["over_1e-4"].get<std::size_t>(),
                   d["nan_mismatch"].get<std::size_t>(), d["compared"].get<std::size_t>());
     }

@@ -27,14 +27,15 @@ int RunSynth(int argc, char** argv) {
       "1-based wrinkle id, 0 none) and OUTDIR/dataset.json (recipe, up axis, robot_from_scan,\n"
       "per-scan metadata). Deterministic for a preset and seed, whatever --threads.\n"
       "Presets: paper10 (10: 5 x 1 wrinkle, 5 x 2), tune (4: flat, 1, 2, 3), mixed (12),\n"
-      "hard (8: white on pale grey, black on dark, wide shallow wrinkles, 2x noise), dense (1).\n"
+      "hard (8: white on pale grey, black on dark, wide shallow wrinkles, 2x noise), dense (1),\n"
+      "room (1: the board, its legs and the floor around it, ~500k vertices; the speed benchmark).\n"
       "Exit: 0 done, 1 error, 2 usage.",
       "ironkit synth"};
   std::string outdir;
   synth::DatasetOptions options;
   bool quiet = false, progress = false;
   app.add_option("OUTDIR", outdir, "output directory (created)")->required();
-  app.add_option("--preset", options.preset, "paper10, tune, mixed, hard, dense")
+  app.add_option("--preset", options.preset, "paper10, tune, mixed, hard, dense, room")
       ->capture_default_str();
   app.add_option("--seed", options.seed, "scene seed")->capture_default_str();
   app.add_option("--count", options.count, "number of scans (default: the preset's count)")

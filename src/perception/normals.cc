@@ -165,6 +165,7 @@ class NormalsKernel {
   void Finish(std::uint32_t i, const Agg& m) {
     const std::uint32_t input = grid_.order()[i];
     constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+    out_->neighbors[input] = static_cast<int>(m.n);
     if (m.n < 3) {  // as pcl::NormalEstimation: fewer than 3 points -> undefined
       out_->normals[input] = Vec3f::Constant(kNaN);
       out_->curvature[input] = kNaN;
@@ -223,6 +224,7 @@ NormalsResult EstimateNormals(const std::vector<Vec3f>& points, const NormalOpti
   NormalsResult result;
   result.normals.resize(points.size());
   result.curvature.resize(points.size());
+  result.neighbors.resize(points.size());
   if (points.empty()) return result;
   const BallGrid grid(points, options.radius, options.cells_per_radius);
   NormalsKernel kernel(grid, options, &result);

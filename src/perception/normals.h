@@ -26,6 +26,9 @@ struct NormalOptions {
 struct NormalsResult {
   std::vector<Vec3f> normals;     // NaN where the ball has < 3 points (as PCL)
   std::vector<float> curvature;   // surface variation l0/(l0+l1+l2), NaN where undefined
+  // Points in each ball (the point itself included). Filled by EstimateNormals only: the
+  // benchmark uses it to tell well-supported normals from those of a handful of points.
+  std::vector<int> neighbors;
 };
 
 // Fast exact implementation (the pipeline default): the same ball as a kd-tree radius

@@ -48,7 +48,7 @@ struct Plan {
 };
 
 const std::vector<std::string>& Names() {
-  static const std::vector<std::string> names{"paper10", "tune", "mixed", "hard", "dense"};
+  static const std::vector<std::string> names{"paper10", "tune", "mixed", "hard", "dense", "room"};
   return names;
 }
 
@@ -69,7 +69,7 @@ Plan PlanFor(const std::string& preset, int index, Rng* rng) {
                                   {G::kTowel, kMustard, 3}};
     return plans[index % 4];
   }
-  if (preset == "dense") return {G::kTShirt, kNavy, 2};
+  if (preset == "dense" || preset == "room") return {G::kTShirt, kNavy, 2};
   if (preset == "hard") {
     // Alternating white on a pale grey cover and dark on a dark cover; wide shallow wrinkles.
     const bool light = index % 2 == 0;
@@ -130,14 +130,14 @@ int PresetDefaultCount(const std::string& preset) {
   if (preset == "tune") return 4;
   if (preset == "mixed") return 12;
   if (preset == "hard") return 8;
-  if (preset == "dense") return 1;
-  throw Error("unknown preset '" + preset + "' (paper10, tune, mixed, hard, dense)");
+  if (preset == "dense" || preset == "room") return 1;
+  throw Error("unknown preset '" + preset + "' (paper10, tune, mixed, hard, dense, room)");
 }
 
 void SceneOptions::Check() const {
   const auto& n = Names();
   IRONKIT_CHECK(std::find(n.begin(), n.end(), preset) != n.end(), "SceneOptions.preset = '",
-                preset, "' is invalid: must be one of paper10, tune, mixed, hard, dense");
+                preset, "' is invalid: must be one of paper10, tune, mixed, hard, dense, room");
   IRONKIT_CHECK_OPTION(index >= 0, "SceneOptions.index", index, ">= 0");
 }
 
@@ -147,6 +147,17 @@ ScannerOptions PresetScannerOptions(const std::string& preset) {
   if (preset == "hard") {
     o.noise_scale = 2.0;
     o.random_dropout = 0.03;
+  }
+  if (preset == "room") {
+    // The benchmark scan of issue 6 (~500k vertices at the default voxel, ~620 neighbours in
+    // a 3 cm ball): the same camera and voxel, but a wider neck sweep fused into a box that
+    // takes in the floor and the legs around the board, as a whole-scene KinectFusion run.
+    o.pan_steps = 11;
+    o.tilt_steps = 5;
+    o.pan_span_deg = 60.0;
+    o.tilt_span_deg = 30.0;
+    o.margin_xy = 0.25;
+    o.box_z_min = -0.95;
   }
   return o;
 }

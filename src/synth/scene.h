@@ -206,7 +206,8 @@ void PressFlat(GarmentGrid* garment, const Vec2d& centre_board, double yaw_rad,
 
 // Presets: "paper10" (10 scans: 1 wrinkle x5, 2 wrinkles x5), "tune" (flat, 1, 2, 3 wrinkles),
 // "mixed" (all garments and colours, 0-3 wrinkles), "hard" (white on light grey, dark on dark,
-// wide shallow wrinkles, more sensor noise), "dense" (a 2-wrinkle scene for --points).
+// wide shallow wrinkles, more sensor noise), "dense" (a 2-wrinkle scene for --points), "room"
+// (the dense scene scanned with a wide sweep that takes in the floor: ~500k vertices).
 std::vector<std::string> PresetNames();
 int PresetDefaultCount(const std::string& preset);  // @throws Error for an unknown preset
 
