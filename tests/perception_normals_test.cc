@@ -87,13 +87,44 @@ TEST(EstimateNormals, CylinderNormalsAreRadial) {
 }
 
 TEST(EstimateNormals, AgreesWithPclOnPlaneCylinderRandomSurfaceAndSparsePoints) {
+  for (SimdLevel simd : AvailableSimdLevels()) {
+    SCOPED_TRACE(SimdName(simd));
+    NormalOptions o;
+    o.threads = 2;
+    o.simd = simd;
+    ExpectAgreesWithPcl(testing::Plane(50, 0.003), o, 1e-5, 3);
+    ExpectAgreesWithPcl(testing::Cylinder(0.04, 0.08, 0.002, 1.2), o, 1e-5, 3);
+    ExpectAgreesWithPcl(testing::RandomSurface(6000, 1), o, 1e-4, 10);
+    // Sparse: balls of 3..10 points are nearly degenerate; PCL's float covariance shows there.
+    ExpectAgreesWithPcl(testing::SparseSurface(1000, 2), o, 1e-3, 10);
+  }
+}
+
+TEST(EstimateNormals, EveryKernelVariantGivesTheSameNormals) {
+  const auto points = testing::RandomSurface(5000, 5);
   NormalOptions o;
-  o.threads = 2;
-  ExpectAgreesWithPcl(testing::Plane(50, 0.003), o, 1e-5, 3);
-  ExpectAgreesWithPcl(testing::Cylinder(0.04, 0.08, 0.002, 1.2), o, 1e-5, 3);
-  ExpectAgreesWithPcl(testing::RandomSurface(6000, 1), o, 1e-4, 10);
-  // Sparse: balls of 3..10 points are nearly degenerate; PCL's float covariance shows there.
-  ExpectAgreesWithPcl(testing::SparseSurface(1000, 2), o, 1e-3, 10);
+  o.simd = SimdLevel::kSse2;
+  const NormalsResult base = EstimateNormals(points, o);
+  for (SimdLevel simd : AvailableSimdLevels()) {
+    o.simd = simd;
+    const NormalsResult r = EstimateNormals(points, o);
+    EXPECT_EQ(r.neighbors, base.neighbors) << SimdName(simd);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      ASSERT_EQ(r.normals[i].allFinite(), base.normals[i].allFinite()) << i;
+      if (!r.normals[i].allFinite()) continue;
+      ASSERT_LE((r.normals[i] - base.normals[i]).cwiseAbs().maxCoeff(), 1e-6)
+          << SimdName(simd) << " point " << i;
+    }
+  }
+}
+
+TEST(SimdLevel, NamesRoundTripAndUnknownNamesAreRejected) {
+  for (SimdLevel level : {SimdLevel::kAuto, SimdLevel::kSse2, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+    EXPECT_EQ(ParseSimd(SimdName(level)), level);
+  }
+  EXPECT_THROW(ParseSimd("neon"), Error);
+  EXPECT_EQ(ResolveSimd(SimdLevel::kSse2), SimdLevel::kSse2);
+  EXPECT_EQ(ResolveSimd(SimdLevel::kAuto), AvailableSimdLevels().back());
 }
 
 TEST(EstimateNormals, SameBitsForAnyThreadCountAndCellSize) {

@@ -103,11 +103,14 @@ TEST(ComputeWild, SharpEdgeIsLow) {
 }
 
 // Fast vs PCL way on the same normals, and end to end (each with its own normals).
-void ExpectAgreesWithPcl(const std::vector<Vec3f>& points, double tol_end_to_end, int min_k) {
+void ExpectAgreesWithPcl(const std::vector<Vec3f>& points, double tol_end_to_end, int min_k,
+                         SimdLevel simd) {
   NormalOptions no;
   no.threads = 2;
+  no.simd = simd;
   WildOptions wo;
   wo.threads = 2;
+  wo.simd = simd;
   const NormalsResult pcl_normals = EstimateNormalsPcl(points, no);
   const NormalsResult fast_normals = EstimateNormals(points, no);
   std::vector<int> k_fast, k_pcl;
@@ -129,10 +132,13 @@ void ExpectAgreesWithPcl(const std::vector<Vec3f>& points, double tol_end_to_end
 }
 
 TEST(ComputeWild, AgreesWithPclOnPlaneCylinderRandomSurfaceAndSparsePoints) {
-  ExpectAgreesWithPcl(testing::Plane(50, 0.003), 1e-6, 1);
-  ExpectAgreesWithPcl(testing::Cylinder(0.04, 0.08, 0.002, 1.2), 1e-5, 1);
-  ExpectAgreesWithPcl(testing::RandomSurface(6000, 1), 1e-4, 10);
-  ExpectAgreesWithPcl(testing::SparseSurface(1000, 2), 1e-3, 10);
+  for (SimdLevel simd : AvailableSimdLevels()) {
+    SCOPED_TRACE(SimdName(simd));
+    ExpectAgreesWithPcl(testing::Plane(50, 0.003), 1e-6, 1, simd);
+    ExpectAgreesWithPcl(testing::Cylinder(0.04, 0.08, 0.002, 1.2), 1e-5, 1, simd);
+    ExpectAgreesWithPcl(testing::RandomSurface(6000, 1), 1e-4, 10, simd);
+    ExpectAgreesWithPcl(testing::SparseSurface(1000, 2), 1e-3, 10, simd);
+  }
 }
 
 TEST(ComputeWild, NaNNormalsAreSkippedAndGiveNaN) {

@@ -105,7 +105,7 @@ int RunBench(int argc, char** argv) {
       "Without SCAN, --dense N makes a wavy sheet of N points at the density of the issue's dense\n"
       "scene (1M points on 0.47 m^2, ~6000 neighbours within 3 cm). Exit: 0 ok, 1 error, 2 usage.",
       "ironkit bench"};
-  std::string scan_path, viewpoint_text = "0,0,1000";
+  std::string scan_path, viewpoint_text = "0,0,1000", simd = "auto";
   std::size_t dense = 0;
   int threads = 0, min_neighbors = 20, repeat = 1;
   bool reference = false, rsd = false, json = false, progress = false;
@@ -126,6 +126,8 @@ int RunBench(int argc, char** argv) {
   app.add_option("--cells-per-radius", normal_options.cells_per_radius,
                  "grid cells per radius of the fast path (default 0 = from the density; speed only)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--simd", simd,
+                 "kernel variant of the fast path: auto (the widest the CPU has), sse2, avx2 (speed only)");
   app.add_option("--repeat", repeat,
                  "run the fast path this many times and report the fastest (default 1; the PCL way runs once)")
       ->check(CLI::PositiveNumber);
@@ -146,6 +148,7 @@ int RunBench(int argc, char** argv) {
   normal_options.viewpoint = ParseVec3(viewpoint_text, "--viewpoint");
   normal_options.threads = wild_options.threads = threads;
   wild_options.cells_per_radius = normal_options.cells_per_radius;
+  normal_options.simd = wild_options.simd = ResolveSimd(ParseSimd(simd));
   normal_options.Check();
   wild_options.Check();
 
@@ -165,6 +168,7 @@ int RunBench(int argc, char** argv) {
   }
   out["points"] = points.size();
   out["threads"] = ResolveThreads(threads);
+  out["simd"] = SimdName(normal_options.simd);
   out["load_s"] = timer.Seconds();
   log::Progress("[bench] " + std::to_string(points.size()) + " points loaded in " +
                 std::to_string(timer.Seconds()) + " s");
@@ -253,8 +257,9 @@ int RunBench(int argc, char** argv) {
     std::printf("%s\n", out.dump(2).c_str());
     return 0;
   }
-  std::printf("%s: %zu points, %d threads, mean WiLD neighbours %.0f\n",
-              out["scan"].get<std::string>().c_str(), points.size(), ResolveThreads(threads), mean_k);
+  std::printf("%s: %zu points, %d threads, %s kernels, mean WiLD neighbours %.0f\n",
+              out["scan"].get<std::string>().c_str(), points.size(), ResolveThreads(threads),
+              SimdName(normal_options.simd), mean_k);
   std::printf("  fast:     normals %8.3f s   WiLD %8.3f s   total %8.3f s\n", normals_s, wild_s,
               normals_s + wild_s);
   if (reference) {

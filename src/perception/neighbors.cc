@@ -51,7 +51,8 @@ int AutoCellsPerRadius(const std::vector<Vec3f>& points, double radius,
 
 }  // namespace
 
-BallGrid::BallGrid(const std::vector<Vec3f>& points, double radius, int cells_per_radius) {
+BallGrid::BallGrid(const std::vector<Vec3f>& points, double radius, int cells_per_radius,
+                   int threads_requested) {
   IRONKIT_CHECK(std::isfinite(radius) && radius > 0.0, "BallGrid radius = ", radius,
                 " is invalid: must be finite and > 0");
   IRONKIT_CHECK(cells_per_radius >= 0, "BallGrid cells_per_radius = ", cells_per_radius,
@@ -67,14 +68,30 @@ BallGrid::BallGrid(const std::vector<Vec3f>& points, double radius, int cells_pe
     column_begin_.assign(1, 0);
     return;
   }
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
-  for (const Vec3f& p : points) {
-    IRONKIT_CHECK(p.allFinite(), "BallGrid: point (", p.x(), ", ", p.y(), ", ", p.z(),
-                  ") is not finite");
-    lo = lo.cwiseMin(p.cast<double>());
-    hi = hi.cwiseMax(p.cast<double>());
+  // The build is a few passes over the points; the per-point ones run in parallel (on a
+  // 500k-point scan it was ~10 % of normals + WiLD with 2 threads when serial).
+  const int threads = ResolveThreads(threads_requested);
+  const auto count = static_cast<std::int64_t>(n);
+  float lo_f[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
+                   std::numeric_limits<float>::infinity()};
+  float hi_f[3] = {-lo_f[0], -lo_f[1], -lo_f[2]};
+  std::int64_t bad = -1;
+#pragma omp parallel for num_threads(threads) reduction(min : lo_f[:3]) reduction(max : hi_f[:3]) reduction(max : bad)
+  for (std::int64_t i = 0; i < count; ++i) {
+    const Vec3f& p = points[static_cast<std::size_t>(i)];
+    if (!p.allFinite()) bad = std::max(bad, i);
+    for (int a = 0; a < 3; ++a) {
+      lo_f[a] = std::min(lo_f[a], p[a]);
+      hi_f[a] = std::max(hi_f[a], p[a]);
+    }
   }
+  if (bad >= 0) {
+    const Vec3f& p = points[static_cast<std::size_t>(bad)];
+    IRONKIT_CHECK(false, "BallGrid: point ", bad, " (", p.x(), ", ", p.y(), ", ", p.z(),
+                  ") is not finite");
+  }
+  const Eigen::Vector3d lo(lo_f[0], lo_f[1], lo_f[2]);
+  const Eigen::Vector3d hi(hi_f[0], hi_f[1], hi_f[2]);
   origin_ = lo;
   const int s = cells_per_radius > 0 ? cells_per_radius : AutoCellsPerRadius(points, radius, lo);
   const Eigen::Vector3d extent = (hi - lo).cwiseMax(Eigen::Vector3d::Constant(1e-9));
@@ -93,7 +110,9 @@ BallGrid::BallGrid(const std::vector<Vec3f>& points, double radius, int cells_pe
     const double f = std::floor((v - o) / cell_size_);
     return static_cast<int>(std::clamp(f, 0.0, static_cast<double>(count - 1)));
   };
-  for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::int64_t k = 0; k < count; ++k) {
+    const auto i = static_cast<std::size_t>(k);
     const int ix = index_of(points[i].x(), origin_.x(), nx_);
     const int iy = index_of(points[i].y(), origin_.y(), ny_);
     iz[i] = index_of(points[i].z(), origin_.z(), nz_);
@@ -115,34 +134,51 @@ BallGrid::BallGrid(const std::vector<Vec3f>& points, double radius, int cells_pe
     for (std::size_t k = 0; k < columns; ++k) start[k + 1] += start[k];
     for (std::uint32_t i : by_z) order_[start[column[i]]++] = i;
   }
-  // 3 padding entries so 4-wide loads at the end of the last cell stay in bounds (masked).
-  x_.assign(n + 3, 0.f);
-  y_.assign(n + 3, 0.f);
-  z_.assign(n + 3, 0.f);
+  // Padding so full-width lane loads at the end of the last cell stay in bounds (masked).
+  x_.assign(n + kPadding, 0.f);
+  y_.assign(n + kPadding, 0.f);
+  z_.assign(n + kPadding, 0.f);
   cell_of_.resize(n);
   column_begin_.assign(columns + 1, 0);
-  for (std::size_t k = 0; k < n; ++k) {
+  // Gather into sorted order (random reads, in parallel), then cut the cells sequentially.
+  std::vector<std::uint32_t> sorted_column(n);
+  std::vector<std::int32_t> sorted_iz(n);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::int64_t s = 0; s < count; ++s) {
+    const auto k = static_cast<std::size_t>(s);
     const std::uint32_t i = order_[k];
     x_[k] = points[i].x();
     y_[k] = points[i].y();
     z_[k] = points[i].z();
+    sorted_column[k] = column[i];
+    sorted_iz[k] = iz[i];
+  }
+  for (std::size_t k = 0; k < n; ++k) {
     const bool new_cell =
-        k == 0 || column[i] != column[order_[k - 1]] || iz[i] != iz[order_[k - 1]];
+        k == 0 || sorted_column[k] != sorted_column[k - 1] || sorted_iz[k] != sorted_iz[k - 1];
     if (new_cell) {
       Cell c;
       c.begin = static_cast<std::uint32_t>(k);
-      c.iz = iz[i];
-      c.lo = c.hi = points[i];
+      c.iz = sorted_iz[k];
       cells_.push_back(c);
-      cell_ix_.push_back(static_cast<std::int32_t>(column[i] / static_cast<std::uint32_t>(ny_)));
-      cell_iy_.push_back(static_cast<std::int32_t>(column[i] % static_cast<std::uint32_t>(ny_)));
-      ++column_begin_[column[i] + 1];
+      const std::uint32_t col = sorted_column[k];
+      cell_ix_.push_back(static_cast<std::int32_t>(col / static_cast<std::uint32_t>(ny_)));
+      cell_iy_.push_back(static_cast<std::int32_t>(col % static_cast<std::uint32_t>(ny_)));
+      ++column_begin_[col + 1];
     }
-    Cell& c = cells_.back();
-    c.end = static_cast<std::uint32_t>(k + 1);
-    c.lo = c.lo.cwiseMin(points[i]);
-    c.hi = c.hi.cwiseMax(points[i]);
-    cell_of_[k] = static_cast<std::uint32_t>(cells_.size() - 1);
+    cells_.back().end = static_cast<std::uint32_t>(k + 1);
+  }
+  const auto num_cells = static_cast<std::int64_t>(cells_.size());
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::int64_t c = 0; c < num_cells; ++c) {
+    Cell& cell = cells_[static_cast<std::size_t>(c)];
+    cell.lo = cell.hi = Vec3f(x_[cell.begin], y_[cell.begin], z_[cell.begin]);
+    for (std::uint32_t k = cell.begin; k < cell.end; ++k) {
+      const Vec3f p(x_[k], y_[k], z_[k]);
+      cell.lo = cell.lo.cwiseMin(p);
+      cell.hi = cell.hi.cwiseMax(p);
+      cell_of_[k] = static_cast<std::uint32_t>(c);
+    }
   }
   for (std::size_t k = 0; k < columns; ++k) column_begin_[k + 1] += column_begin_[k];
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/scan.h"
+#include "perception/simd_dispatch.h"
 
 namespace ironkit {
 
@@ -18,6 +19,9 @@ struct NormalOptions {
   // Grid cells per radius of the fast path (0 = from the point density). Only speed
   // depends on it, never the neighbourhoods or values.
   int cells_per_radius = 0;
+  // Kernel variant (auto = the widest the CPU has). Speed only: the neighbourhoods are
+  // the same, values differ only in float rounding (~1e-6).
+  SimdLevel simd = SimdLevel::kAuto;
   // @throws Error naming the field when radius is not finite and > 0, the viewpoint is not
   // finite, or threads/cells_per_radius is negative.
   void Check() const;

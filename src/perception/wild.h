@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/scan.h"
+#include "perception/simd_dispatch.h"
 
 namespace ironkit {
 
@@ -16,6 +17,9 @@ struct WildOptions {
   bool authors_plus_one_bias = false;
   int threads = 0;  // 0 = all cores
   int cells_per_radius = 0;  // fast path grid (0 = from the density); speed only
+  // Kernel variant (auto = the widest the CPU has). Speed only: the neighbourhoods are
+  // the same, values differ only in float rounding (~1e-6).
+  SimdLevel simd = SimdLevel::kAuto;
   // @throws Error naming the field when radius is not finite and > 0 or threads or
   // cells_per_radius is negative.
   void Check() const;
