@@ -17,7 +17,9 @@ foreach(level IN LISTS BALL_KERNEL_LEVELS)
   set_target_properties(${kernels} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_compile_definitions(${kernels} PRIVATE IRONKIT_SIMD_NS=${level} ${PCL_DEFINITIONS})
   # No fused multiply-add anywhere: the ball test must round exactly as FLANN's float code.
-  target_compile_options(${kernels} PRIVATE -ffp-contract=off)
+  # -O3: measured on the 538k-vertex room scan (2 threads, AVX-512), normals + WiLD took
+  # 0.45-0.51 s at -O2 and 0.38 s at -O3 (the lane loops are unrolled and kept in registers).
+  target_compile_options(${kernels} PRIVATE -ffp-contract=off -O3)
   if(level STREQUAL "avx2")
     target_compile_options(${kernels} PRIVATE -mavx2)
   elseif(level STREQUAL "avx512")
