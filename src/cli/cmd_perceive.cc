@@ -1,5 +1,7 @@
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -11,6 +13,7 @@
 #include "core/log.h"
 #include "core/threads.h"
 #include "core/timer.h"
+#include "eval/dataset.h"
 #include "io/scan_io.h"
 #include "perception/detectors.h"
 #include "perception/options_json.h"
@@ -46,7 +49,8 @@ int RunPerceive(int argc, char** argv) {
   app.add_option("--config", config, "JSON file of options (as printed by --print-options)");
   app.add_option("--set", settings, "override one option, e.g. --set region.lower_threshold=0.3 (repeatable)");
   app.add_option("--robot-from-scan", robot, "4x4 robot_from_scan transform (JSON array or 16 numbers)");
-  app.add_option("--up", up, "up axis of the scan frame, e.g. 0,-1,0 (default 0,0,1)");
+  app.add_option("--up", up,
+                 "up axis of the scan frame, e.g. 0,-1,0 (default: the up axis of a dataset.json beside SCAN, else 0,0,1)");
   app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_option("--figures", figures,
                  "also render figures off-screen into OUTDIR/figures (comma list of scene, plane, garment, "
@@ -57,6 +61,20 @@ int RunPerceive(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
+  if (up.empty() && config.empty() &&
+      std::none_of(settings.begin(), settings.end(),
+                   [](const std::string& s) { return s.rfind("plane.up", 0) == 0; })) {
+    // A scan of a dataset (e.g. from `ironkit synth`) knows its up axis; a scan that looks at
+    // more than the board (floor, walls) needs it to pick the board over the floor.
+    const eval::Dataset dataset = eval::ReadDataset(scan_path);
+    const auto& scan_up = dataset.scans.front().up ? dataset.scans.front().up : dataset.up;
+    if (scan_up) {
+      std::ostringstream text;
+      text << scan_up->x() << "," << scan_up->y() << "," << scan_up->z();
+      up = text.str();
+      log::Info("[perceive] up axis " + up + " from " + dataset.root + "/dataset.json");
+    }
+  }
   const PerceptionOptions options = LoadPerceptionOptions(detector, config, settings, robot, up, threads);
   if (print_options) {
     std::printf("%s\n", ToJson(options).dump(2).c_str());

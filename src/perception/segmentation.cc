@@ -2,16 +2,14 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include <pcl/search/kdtree.h>
-#include <pcl/segmentation/extract_clusters.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "core/check.h"
 #include "perception/color.h"
+#include "perception/euclidean_cluster.h"
 #include "perception/kmeans.h"
-#include "perception/pcl_bridge.h"
 
 namespace ironkit {
 
@@ -26,37 +24,6 @@ void SegmentationOptions::Check() const {
   IRONKIT_CHECK_OPTION(height_scale > 0, "segmentation.height_scale", height_scale, "> 0");
   IRONKIT_CHECK_OPTION(height_cap > 0, "segmentation.height_cap", height_cap, "> 0");
   IRONKIT_CHECK_OPTION(min_cluster_size >= 1, "segmentation.min_cluster_size", min_cluster_size, ">= 1");
-}
-
-// The most expensive stage of `perceive` (measured: 0.3 s of 0.6 s on a 100k-vertex synthetic
-// KinectFusion scan, 2.0 s of 2.5 s at 533k vertices, 10.5 s of 13 s on a 1M-point dense
-// scene): PCL's EuclideanClusterExtraction runs a kd-tree radius search per candidate point,
-// and it runs twice with include_overhang. Kept as PCL's well-tested implementation because the
-// whole pipeline is still far below the descriptor's PCL-way cost (2.5 s vs 323 s at 533k).
-std::vector<std::uint32_t> LargestEuclideanCluster(const std::vector<Vec3f>& points,
-                                                   const std::vector<std::uint32_t>& subset,
-                                                   double tolerance, int min_size) {
-  if (subset.empty()) return {};
-  auto cloud = ToPclXyz(points, subset);
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-  tree->setInputCloud(cloud);
-  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-  ec.setClusterTolerance(tolerance);
-  ec.setMinClusterSize(min_size);
-  ec.setMaxClusterSize(std::numeric_limits<int>::max());
-  ec.setSearchMethod(tree);
-  ec.setInputCloud(cloud);
-  std::vector<pcl::PointIndices> clusters;
-  ec.extract(clusters);
-  if (clusters.empty()) return {};
-  const auto largest = std::max_element(clusters.begin(), clusters.end(), [](const auto& a, const auto& b) {
-    return a.indices.size() < b.indices.size();
-  });
-  std::vector<std::uint32_t> out;
-  out.reserve(largest->indices.size());
-  for (int i : largest->indices) out.push_back(subset[i]);
-  std::sort(out.begin(), out.end());
-  return out;
 }
 
 namespace {

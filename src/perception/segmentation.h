@@ -70,10 +70,6 @@ struct SegmentationResult {
 
 // points_board: points in the board frame (z = height above the plane), colors per point.
 // candidates: indices (into points_board) of the board plane's points.
-// Largest Euclidean cluster of points[subset] (PCL EuclideanClusterExtraction); indices into points.
-std::vector<std::uint32_t> LargestEuclideanCluster(const std::vector<Vec3f>& points,
-                                                   const std::vector<std::uint32_t>& subset,
-                                                   double tolerance, int min_size);
 
 SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board,
                                   const std::vector<Rgb>& colors,
