@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "core/check.h"
+#include "core/log.h"
+#include "core/timer.h"
 #include "perception/color.h"
 #include "perception/euclidean_cluster.h"
 #include "perception/kmeans.h"
@@ -70,6 +72,11 @@ std::vector<std::uint32_t> FillMaskHoles(const std::vector<Vec3f>& points_board,
 
 }  // namespace
 
+// Cost (measured with `perceive --progress`, 2 threads): 0.04-0.09 s on 88k-538k-vertex
+// KinectFusion scans; 1.0 s of 2.2 s on the 1M-point dense scene, where 750k points are
+// candidates: the feature rows and k-means (0.15 s), the Euclidean cleanup (0.3 s, run again
+// after the overhang growth) and the hole filling scale with the candidates, and every
+// candidate must be looked at once. Normals + WiLD take the other half there.
 SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const std::vector<Rgb>& colors,
                                   const std::vector<std::uint32_t>& candidates,
                                   const SegmentationOptions& options) {
@@ -120,8 +127,12 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   km.attempts = options.attempts;
   km.max_iterations = options.max_iterations;
   km.random_seed = options.random_seed;
+  Timer timer;
   const KMeansResult clusters = KMeans(f, km);
   result.cluster_of = clusters.labels;
+  log::Progress("[perceive]   k-means " + std::to_string(timer.Seconds()) + " s (" +
+                std::to_string(candidates.size()) + " candidates)");
+  timer.Reset();
 
   // Per-cluster statistics in metric board coordinates.
   std::vector<Eigen::Vector3d> centroid(options.clusters, Eigen::Vector3d::Zero());
@@ -177,6 +188,8 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   result.garment = LargestEuclideanCluster(points_board, members, options.cluster_tolerance,
                                            options.min_cluster_size);
   if (!paper && !result.garment.empty()) result.garment = FillMaskHoles(points_board, candidates, result.garment);
+  log::Progress("[perceive]   Euclidean cleanup " + std::to_string(timer.Seconds()) + " s");
+  timer.Reset();
   if (!paper && options.include_overhang && !result.garment.empty()) {
     // Colour centres (HSV cone) per cluster, then the colour-matching points below the board.
     const auto cone = [&](std::uint32_t i) { return HsvCone(colors[i]); };
