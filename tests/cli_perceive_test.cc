@@ -116,4 +116,26 @@ TEST_F(Cli, RealSensorCloudsGetAClearStatus) {
   }
 }
 
+// A coarse KinectFusion scan (5 mm voxel, ~4 mm vertex spacing): the paper's fixed 5 mm
+// Euclidean tolerance no longer links neighbouring vertices; the spacing-scaled tolerance
+// keeps the garment. The up axis comes from the synth dataset.json beside the scan.
+TEST_F(Cli, CoarseScanKeepsItsGarmentWithTheSpacingScaledTolerance) {
+  ASSERT_EQ(RunIronkit("synth " + Path("coarse") + " --preset paper10 --count 1 --voxel 0.005 -q").exit_code, 0);
+  const std::string scan = Path("coarse") + "/paper10_00.ply";
+  const auto status = [&](const std::string& extra) {
+    const RunResult r = RunIronkit("perceive " + scan + " -o " + Path("out") + " -q" + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream in(Path("out") + "/result.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    return std::make_pair(j.at("status").get<std::string>(), j.at("garment_points").get<std::size_t>());
+  };
+  const ironkit::Scan truth = ironkit::ReadPly(scan);
+  std::size_t garment = 0;
+  for (double g : *truth.property("garment")) garment += g > 0.5 ? 1 : 0;
+  const auto adaptive = status("");
+  EXPECT_EQ(adaptive.first, "ok");
+  EXPECT_NEAR(static_cast<double>(adaptive.second), static_cast<double>(garment), 0.1 * garment);
+  EXPECT_EQ(status(" --set segmentation.cluster_tolerance_spacing_factor=0").first, "no_garment");
+}
+
 }  // namespace

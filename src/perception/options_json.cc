@@ -56,6 +56,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("segmentation.min_height", o.segmentation.min_height);
   f("segmentation.cluster_tolerance", o.segmentation.cluster_tolerance);
   f("segmentation.min_cluster_size", o.segmentation.min_cluster_size);
+  f("segmentation.cluster_tolerance_spacing_factor", o.segmentation.cluster_tolerance_spacing_factor);
   f("normals.radius", o.normals.radius);
   f("normals.viewpoint", o.normals.viewpoint);
   f("wild.radius", o.wild.radius);

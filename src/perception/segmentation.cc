@@ -25,10 +25,31 @@ void SegmentationOptions::Check() const {
   IRONKIT_CHECK_OPTION(min_colour_separation >= 0, "segmentation.min_colour_separation", min_colour_separation, ">= 0");
   IRONKIT_CHECK_OPTION(height_scale > 0, "segmentation.height_scale", height_scale, "> 0");
   IRONKIT_CHECK_OPTION(height_cap > 0, "segmentation.height_cap", height_cap, "> 0");
+  IRONKIT_CHECK_OPTION(cluster_tolerance_spacing_factor >= 0 && std::isfinite(cluster_tolerance_spacing_factor),
+                       "segmentation.cluster_tolerance_spacing_factor", cluster_tolerance_spacing_factor,
+                       ">= 0 (0 = the paper's fixed tolerance)");
   IRONKIT_CHECK_OPTION(min_cluster_size >= 1, "segmentation.min_cluster_size", min_cluster_size, ">= 1");
 }
 
 namespace {
+
+// Mean spacing of points on a roughly horizontal surface: sqrt(covered area / count), the
+// area counted as the occupied 1 cm top-view cells (border cells count whole, so this errs
+// on the large side by a few per cent on garment-sized areas).
+double TopViewSpacing(const std::vector<Vec3f>& points_board, const std::vector<std::uint32_t>& subset) {
+  if (subset.empty()) return 0.0;
+  constexpr double kCell = 0.01;
+  std::vector<std::uint64_t> cells;
+  cells.reserve(subset.size());
+  for (std::uint32_t i : subset) {
+    const auto cx = static_cast<std::int64_t>(std::floor(points_board[i].x() / kCell));
+    const auto cy = static_cast<std::int64_t>(std::floor(points_board[i].y() / kCell));
+    cells.push_back((static_cast<std::uint64_t>(cx + (1 << 30)) << 32) ^ static_cast<std::uint64_t>(cy + (1 << 30)));
+  }
+  std::sort(cells.begin(), cells.end());
+  const auto occupied = static_cast<double>(std::unique(cells.begin(), cells.end()) - cells.begin());
+  return std::sqrt(occupied * kCell * kCell / static_cast<double>(subset.size()));
+}
 
 // Adds the candidates that fall into holes of the garment's top-view mask (5 mm cells):
 // specks of the cloth that k-means gave to the board (shading, print, sensor colour noise).
@@ -185,10 +206,15 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   std::vector<std::uint32_t> members;
   for (std::size_t r = 0; r < candidates.size(); ++r)
     if (clusters.labels[r] == garment) members.push_back(candidates[r]);
-  result.garment = LargestEuclideanCluster(points_board, members, options.cluster_tolerance,
+  result.point_spacing = TopViewSpacing(points_board, candidates);
+  result.cluster_tolerance = std::max(
+      options.cluster_tolerance, options.cluster_tolerance_spacing_factor * result.point_spacing);
+  result.garment = LargestEuclideanCluster(points_board, members, result.cluster_tolerance,
                                            options.min_cluster_size);
   if (!paper && !result.garment.empty()) result.garment = FillMaskHoles(points_board, candidates, result.garment);
-  log::Progress("[perceive]   Euclidean cleanup " + std::to_string(timer.Seconds()) + " s");
+  log::Progress("[perceive]   Euclidean cleanup " + std::to_string(timer.Seconds()) + " s (tolerance " +
+                std::to_string(result.cluster_tolerance) + " m, point spacing " +
+                std::to_string(result.point_spacing) + " m)");
   timer.Reset();
   if (!paper && options.include_overhang && !result.garment.empty()) {
     // Colour centres (HSV cone) per cluster, then the colour-matching points below the board.
@@ -213,7 +239,7 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     }
     if (grown.size() > result.garment.size()) {
       std::sort(grown.begin(), grown.end());
-      result.garment = LargestEuclideanCluster(points_board, grown, options.cluster_tolerance, options.min_cluster_size);
+      result.garment = LargestEuclideanCluster(points_board, grown, result.cluster_tolerance, options.min_cluster_size);
     }
   }
   return result;

@@ -57,6 +57,12 @@ struct SegmentationOptions {
   // Euclidean cleanup (authors): tolerance 5 mm, clusters of >= 100 points, keep largest.
   double cluster_tolerance = 0.005;
   int min_cluster_size = 100;
+  // Not in the paper: the tolerance used is max(cluster_tolerance, factor x the candidates'
+  // mean point spacing), so a coarser scan (a KinectFusion voxel of 4-6 mm, where 5 mm no
+  // longer links neighbouring vertices and no garment survives) keeps its garment in one
+  // piece. At the bundled scans' 2.5 mm voxel (spacing ~2.3 mm) it stays at 5 mm.
+  // 0 = the paper's fixed tolerance.
+  double cluster_tolerance_spacing_factor = 2.0;
   void Check() const;
 };
 
@@ -66,6 +72,8 @@ struct SegmentationResult {
   int garment_cluster = -1;
   std::size_t candidates = 0;
   double colour_separation = 0.0;  // see SegmentationOptions::min_colour_separation
+  double point_spacing = 0.0;      // m, mean spacing of the candidates (top view)
+  double cluster_tolerance = 0.0;  // m, the Euclidean tolerance used
 };
 
 // points_board: points in the board frame (z = height above the plane), colors per point.
