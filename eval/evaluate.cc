@@ -52,8 +52,11 @@ PerceptionOptions OptionsFor(const std::string& descriptor, const Dataset& datas
   PerceptionOptions p = base != options.perception_for.end() ? base->second : options.perception;
   p.detector = descriptor;
   if (options.use_dataset_up) {
-    if (entry && entry->up) p.plane.up = *entry->up;
-    else if (dataset.up) p.plane.up = *dataset.up;
+    const auto& up = entry && entry->up ? entry->up : dataset.up;
+    if (up) {
+      p.plane.up = *up;
+      p.plane.estimate_up = false;
+    }
   }
   if (entry && entry->robot_from_scan) p.robot_from_scan = *entry->robot_from_scan;
   else if (dataset.robot_from_scan) p.robot_from_scan = *dataset.robot_from_scan;

@@ -1,6 +1,8 @@
 // ironkit eval: detectors on labelled datasets -> results.json/csv, report.md/html, gates.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -90,7 +92,9 @@ int RunEval(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--config", config, "perception options JSON (as `perceive --print-options`)");
   app.add_option("--set", settings, "override one option, e.g. --set normals.radius=0.03 (repeatable)");
-  app.add_option("--up", up, "scan-frame up axis, e.g. 0,-1,0 (default: dataset.json, else 0,0,1)");
+  app.add_option("--up", up,
+                 "scan-frame up axis, e.g. 0,-1,0, or auto (from each scan's largest plane); default: "
+                 "dataset.json, else auto");
   app.add_option("--label-field", label_field, "vertex property holding the labels (any numeric type)")
       ->capture_default_str();
   app.add_option("--tune", tune,
@@ -166,8 +170,14 @@ int RunEval(int argc, char** argv) {
   options.descriptors = descriptors;
   options.labels.field = label_field;
   options.jobs = jobs;
+  // Without --up, a config or --set plane.up: the dataset's up where it has one, else auto.
+  const bool up_set_elsewhere =
+      !config.empty() || std::any_of(settings.begin(), settings.end(), [](const std::string& s) {
+        return s.rfind("plane.up", 0) == 0 || s.rfind("plane.estimate_up", 0) == 0;
+      });
+  const std::string up_default = up.empty() && !up_set_elsewhere ? "auto" : up;
   for (const std::string& d : descriptors)
-    options.perception_for[d] = LoadPerceptionOptions(d, config, settings, "", up, threads);
+    options.perception_for[d] = LoadPerceptionOptions(d, config, settings, "", up_default, threads);
   options.perception = options.perception_for.at(descriptors.front());
   if (!up.empty()) options.use_dataset_up = false;
   if (app.count("--label-field")) options.use_dataset_label_field = false;

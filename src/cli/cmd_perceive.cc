@@ -50,7 +50,8 @@ int RunPerceive(int argc, char** argv) {
   app.add_option("--set", settings, "override one option, e.g. --set region.lower_threshold=0.3 (repeatable)");
   app.add_option("--robot-from-scan", robot, "4x4 robot_from_scan transform (JSON array or 16 numbers)");
   app.add_option("--up", up,
-                 "up axis of the scan frame, e.g. 0,-1,0 (default: the up axis of a dataset.json beside SCAN, else 0,0,1)");
+                 "up axis of the scan frame, e.g. 0,-1,0, or auto (from the scan's largest plane); default: "
+                 "the up axis of a dataset.json beside SCAN, else auto");
   app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_option("--figures", figures,
                  "also render figures off-screen into OUTDIR/figures (comma list of scene, plane, garment, "
@@ -63,7 +64,9 @@ int RunPerceive(int argc, char** argv) {
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
   if (up.empty() && config.empty() &&
       std::none_of(settings.begin(), settings.end(),
-                   [](const std::string& s) { return s.rfind("plane.up", 0) == 0; })) {
+                   [](const std::string& s) {
+                     return s.rfind("plane.up", 0) == 0 || s.rfind("plane.estimate_up", 0) == 0;
+                   })) {
     // A scan of a dataset (e.g. from `ironkit synth`) knows its up axis; a scan that looks at
     // more than the board (floor, walls) needs it to pick the board over the floor.
     const eval::Dataset dataset = eval::ReadDataset(scan_path);
@@ -73,6 +76,8 @@ int RunPerceive(int argc, char** argv) {
       text << scan_up->x() << "," << scan_up->y() << "," << scan_up->z();
       up = text.str();
       log::Info("[perceive] up axis " + up + " from " + dataset.root + "/dataset.json");
+    } else {
+      up = "auto";
     }
   }
   const PerceptionOptions options = LoadPerceptionOptions(detector, config, settings, robot, up, threads);

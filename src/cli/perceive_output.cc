@@ -94,7 +94,9 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
       throw FileError(config_file, e.what());
     }
   }
-  if (!up.empty()) {
+  if (up == "auto") {
+    options.plane.estimate_up = true;
+  } else if (!up.empty()) {
     std::stringstream ss(up);
     std::string tok;
     Eigen::Vector3d v;
@@ -103,11 +105,12 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
       try {
         v[n++] = std::stod(tok);
       } catch (const std::exception&) {
-        throw Error("--up expects three comma-separated numbers, got '" + up + "'");
+        throw Error("--up expects three comma-separated numbers or auto, got '" + up + "'");
       }
     }
-    if (n != 3) throw Error("--up expects three comma-separated numbers, got '" + up + "'");
+    if (n != 3) throw Error("--up expects three comma-separated numbers or auto, got '" + up + "'");
     options.plane.up = v;
+    options.plane.estimate_up = false;
   }
   for (const std::string& s : settings) options = ApplySetting(s, options);
   if (!robot_from_scan_file.empty()) {

@@ -30,6 +30,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("max_garment_height", o.max_garment_height);
   f("plane.distance_threshold", o.plane.distance_threshold);
   f("plane.up", o.plane.up);
+  f("plane.estimate_up", o.plane.estimate_up);
   f("plane.min_up_alignment", o.plane.min_up_alignment);
   f("plane.stop_remaining_fraction", o.plane.stop_remaining_fraction);
   f("plane.max_planes", o.plane.max_planes);

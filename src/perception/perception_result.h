@@ -23,6 +23,7 @@ struct PerceptionResult {
   std::string message;   // human-readable reason for a non-ok status
   std::string detector;  // "wild", "rsd", ...
 
+  Eigen::Vector3d up_scan = Eigen::Vector3d::UnitZ();  // the up axis used (given or estimated)
   // Board plane a x + b y + c z + d = 0 in the scan frame, normal pointing "up".
   Eigen::Vector4d plane_scan = Eigen::Vector4d::Zero();
   std::vector<std::uint32_t> plane_inliers;  // indices into Scan::points

@@ -95,12 +95,13 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   // 1. Board plane.
   const PlaneResult plane = FindBoardPlane(scan.points, options.plane);
   clock.Stage("plane");
+  result.up_scan = plane.up;
   if (!plane.found) {
     result.status = PerceptionStatus::kNoPlane;
     result.message = "no plane with |n.up| >= " + std::to_string(options.plane.min_up_alignment) +
                      " and >= " + std::to_string(options.plane.min_inliers) + " inliers (up = " +
-                     std::to_string(options.plane.up.x()) + "," + std::to_string(options.plane.up.y()) +
-                     "," + std::to_string(options.plane.up.z()) + ")";
+                     std::to_string(plane.up.x()) + "," + std::to_string(plane.up.y()) + "," +
+                     std::to_string(plane.up.z()) + (options.plane.estimate_up ? ", estimated" : "") + ")";
     clock.Finish();
     return result;
   }

@@ -26,25 +26,65 @@ void PlaneOptions::Check() const {
   IRONKIT_CHECK_OPTION(voxel_size >= 0, "plane.voxel_size", voxel_size, ">= 0 (0 = no downsampling)");
 }
 
+namespace {
+
+// RANSAC runs on this voxel-downsampled copy (options.voxel_size; 0 = the points as they are).
+pcl::PointCloud<pcl::PointXYZ>::Ptr RansacCloud(const std::vector<Vec3f>& points, const PlaneOptions& options) {
+  auto cloud = ToPclXyz(points);
+  if (options.voxel_size <= 0) return cloud;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr work(new pcl::PointCloud<pcl::PointXYZ>);
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(cloud);
+  grid.setLeafSize(options.voxel_size, options.voxel_size, options.voxel_size);
+  grid.filter(*work);
+  return work;
+}
+
+// The inlier floor on the downsampled cloud (the voxel grid shrinks the cloud).
+int MinInliersOn(const pcl::PointCloud<pcl::PointXYZ>& work, std::size_t full_size, const PlaneOptions& options) {
+  const double shrink = static_cast<double>(work.size()) / std::max<std::size_t>(1, full_size);
+  return std::max({3, static_cast<int>(options.min_inliers * shrink),
+                   static_cast<int>(options.min_inlier_fraction * static_cast<double>(work.size()))});
+}
+
+}  // namespace
+
+Eigen::Vector3d EstimateUpAxis(const std::vector<Vec3f>& points, const PlaneOptions& options) {
+  options.Check();
+  const Eigen::Vector3d fallback = options.up.normalized();
+  if (points.size() < 3) return fallback;
+  const auto work = RansacCloud(points, options);
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(options.distance_threshold);
+  seg.setMaxIterations(options.max_iterations);
+  seg.setInputCloud(work);
+  pcl::ModelCoefficients coeffs;
+  pcl::PointIndices inliers;
+  seg.segment(inliers, coeffs);
+  if (coeffs.values.size() != 4 ||
+      inliers.indices.size() < static_cast<std::size_t>(MinInliersOn(*work, points.size(), options))) {
+    return fallback;
+  }
+  Eigen::Vector3d n(coeffs.values[0], coeffs.values[1], coeffs.values[2]);
+  if (n.norm() < 1e-9) return fallback;
+  n.normalize();
+  if (std::abs(n.z()) >= 0.9) return n.z() > 0 ? n : Eigen::Vector3d(-n);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (int i : inliers.indices) centroid += (*work)[i].getVector3fMap().cast<double>();
+  centroid /= static_cast<double>(inliers.indices.size());
+  return n.dot(-centroid) >= 0 ? n : Eigen::Vector3d(-n);
+}
+
 PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions& options) {
   options.Check();
   PlaneResult result;
-  const Eigen::Vector3d up = options.up.normalized();
-  auto cloud = ToPclXyz(points);
-  pcl::PointCloud<pcl::PointXYZ>::Ptr work(new pcl::PointCloud<pcl::PointXYZ>);
-  if (options.voxel_size > 0) {
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    grid.setInputCloud(cloud);
-    grid.setLeafSize(options.voxel_size, options.voxel_size, options.voxel_size);
-    grid.filter(*work);
-  } else {
-    *work = *cloud;
-  }
-  // The voxel grid shrinks the cloud; scale the inlier floor with it.
-  const double shrink = static_cast<double>(work->size()) / std::max<std::size_t>(1, points.size());
-  const int min_inliers_work =
-      std::max({3, static_cast<int>(options.min_inliers * shrink),
-                static_cast<int>(options.min_inlier_fraction * static_cast<double>(work->size()))});
+  const Eigen::Vector3d up = options.estimate_up ? EstimateUpAxis(points, options) : options.up.normalized();
+  result.up = up;
+  const auto work = RansacCloud(points, options);
+  const int min_inliers_work = MinInliersOn(*work, points.size(), options);
 
   // Repeated extraction (authors' code): only planes whose normal is within
   // acos(min_up_alignment) of the up axis are accepted by the perpendicular-plane model, which

@@ -15,6 +15,9 @@ struct PlaneOptions {
   // Up axis in the scan frame (KinectFusion output is in the camera frame, so this is a
   // per-dataset setting). Normalised internally.
   Eigen::Vector3d up{0.0, 0.0, 1.0};
+  // Not in the paper: true = ignore `up` and estimate it from the scan (EstimateUpAxis), for
+  // scans whose frame is unknown. The CLI uses it when neither --up nor a dataset.json says.
+  bool estimate_up = false;
   // A candidate plane's normal n must satisfy |n . up| >= min_up_alignment (authors: 0.9).
   double min_up_alignment = 0.9;
   // Planes are extracted repeatedly until fewer than this fraction of the points remain or
@@ -51,8 +54,16 @@ struct PlaneResult {
   Eigen::Vector4d coefficients = Eigen::Vector4d::Zero();  // unit normal with n . up > 0
   std::vector<std::uint32_t> inliers;  // indices into points within distance_threshold
   int candidates = 0;                  // planes extracted before choosing
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // the up axis used (unit)
 };
 
 PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions& options);
+
+// Up axis of a scan from its largest plane (RANSAC, distance_threshold, on the voxel grid of
+// options): a household scan's largest plane is the board or the floor, both horizontal.
+// Sign: in a frame that is already z-up (|n.z| >= 0.9) the one with n.z > 0; otherwise the
+// side facing the scan origin, i.e. the sensor of a camera-frame (KinectFusion) scan, which
+// looks down at the board. Returns options.up when no plane of min_inliers is found.
+Eigen::Vector3d EstimateUpAxis(const std::vector<Vec3f>& points, const PlaneOptions& options);
 
 }  // namespace ironkit

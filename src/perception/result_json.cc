@@ -48,6 +48,7 @@ json ToJson(const PerceptionResult& r, const Scan& scan, const PerceptionOptions
   j["message"] = r.message;
   j["detector"] = r.detector;
   j["plane"] = {r.plane_scan[0], r.plane_scan[1], r.plane_scan[2], r.plane_scan[3]};
+  j["up"] = {r.up_scan.x(), r.up_scan.y(), r.up_scan.z()};
   j["plane_inliers"] = r.plane_inliers.size();
   j["garment_points"] = r.garment.size();
   j["colour_separation"] = r.colour_separation;
