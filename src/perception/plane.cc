@@ -47,6 +47,15 @@ int MinInliersOn(const pcl::PointCloud<pcl::PointXYZ>& work, std::size_t full_si
                    static_cast<int>(options.min_inlier_fraction * static_cast<double>(work.size()))});
 }
 
+void ConfigureRansac(pcl::SacModel model, const PlaneOptions& options,
+                     pcl::SACSegmentation<pcl::PointXYZ>* seg) {
+  seg->setOptimizeCoefficients(true);
+  seg->setModelType(model);
+  seg->setMethodType(pcl::SAC_RANSAC);
+  seg->setDistanceThreshold(options.distance_threshold);
+  seg->setMaxIterations(options.max_iterations);
+}
+
 }  // namespace
 
 Eigen::Vector3d EstimateUpAxis(const std::vector<Vec3f>& points, const PlaneOptions& options) {
@@ -55,11 +64,7 @@ Eigen::Vector3d EstimateUpAxis(const std::vector<Vec3f>& points, const PlaneOpti
   if (points.size() < 3) return fallback;
   const auto work = RansacCloud(points, options);
   pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setOptimizeCoefficients(true);
-  seg.setModelType(pcl::SACMODEL_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setDistanceThreshold(options.distance_threshold);
-  seg.setMaxIterations(options.max_iterations);
+  ConfigureRansac(pcl::SACMODEL_PLANE, options, &seg);
   seg.setInputCloud(work);
   pcl::ModelCoefficients coeffs;
   pcl::PointIndices inliers;
@@ -90,11 +95,7 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
   // acos(min_up_alignment) of the up axis are accepted by the perpendicular-plane model, which
   // encodes the paper's prior directly in the RANSAC model.
   pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setOptimizeCoefficients(true);
-  seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setDistanceThreshold(options.distance_threshold);
-  seg.setMaxIterations(options.max_iterations);
+  ConfigureRansac(pcl::SACMODEL_PERPENDICULAR_PLANE, options, &seg);
   seg.setAxis(up.cast<float>());
   seg.setEpsAngle(std::acos(std::clamp(options.min_up_alignment, 0.0, 1.0)));
 
