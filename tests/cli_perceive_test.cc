@@ -107,11 +107,18 @@ TEST_F(Cli, RealSensorCloudsGetAClearStatus) {
     for (const std::string up : {"", " --up 0,-1,-1"}) {
       const RunResult r = RunIronkit("perceive " + file + " -o " + Path("real") + up);
       EXPECT_FALSE(r.signaled);
-      ASSERT_EQ(r.exit_code, 0) << r.output;
       std::ifstream in(Path("real/result.json"));
       const nlohmann::json j = nlohmann::json::parse(in);
       const std::string status = j["status"];
-      EXPECT_TRUE(status == "ok" || status == "no_plane" || status == "no_garment" || status == "no_wrinkles");
+      if (status == "no_plane" || status == "no_garment") {
+        // Nothing to iron: exit 4 with one error line naming the file and the status.
+        EXPECT_EQ(r.exit_code, 4) << r.output;
+        EXPECT_NE(r.output.find(name), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find(status), std::string::npos) << r.output;
+      } else {
+        EXPECT_TRUE(status == "ok" || status == "no_wrinkles") << status;
+        EXPECT_EQ(r.exit_code, 0) << r.output;
+      }
     }
   }
 }
@@ -124,7 +131,7 @@ TEST_F(Cli, CoarseScanKeepsItsGarmentWithTheSpacingScaledTolerance) {
   const std::string scan = Path("coarse") + "/paper10_00.ply";
   const auto status = [&](const std::string& extra) {
     const RunResult r = RunIronkit("perceive " + scan + " -o " + Path("out") + " -q" + extra);
-    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.exit_code, extra.empty() ? 0 : 4) << r.output;  // 4: no garment
     std::ifstream in(Path("out") + "/result.json");
     const nlohmann::json j = nlohmann::json::parse(in);
     return std::make_pair(j.at("status").get<std::string>(), j.at("garment_points").get<std::size_t>());

@@ -9,6 +9,12 @@
 
 namespace ironkit::cli {
 
+// Exit codes shared by the subcommands: 0 done, 1 error (bad input, one line naming the file),
+// 2 usage, 3 an accuracy gate failed (eval --require), 4 nothing to iron (no board plane or
+// no garment in the scan).
+constexpr int kExitGateFailed = 3;
+constexpr int kExitNothingToIron = 4;
+
 // Returns -1 when the command should run, else the exit code to return (0 after --help,
 // 2 after a usage error). The flags are read after parsing (they are bound to app options).
 inline int ParseCommandLine(CLI::App& app, int argc, char** argv, const bool& quiet, const bool& progress,

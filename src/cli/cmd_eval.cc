@@ -395,7 +395,7 @@ int RunEval(int argc, char** argv) {
       for (const std::string& g : inputs.gates) std::printf("  %s\n", g.c_str());
     }
   }
-  return all_passed ? 0 : 3;
+  return all_passed ? 0 : kExitGateFailed;
 }
 
 }  // namespace ironkit::cli

@@ -32,7 +32,8 @@ int RunPerceive(int argc, char** argv) {
       "Defaults are the paper's (III-B): RANSAC 0.02, normal radius 0.02, WiLD radius 0.03,\n"
       "thresholds 0.4 < WiLD < 0.95, erosion element 11 (--detector wild). The default detector is\n"
       "'height' (relief above the flat cloth; better than WiLD on every split we measured, see README).\n"
-      "Exit: 0 done (any status), 1 error, 2 usage.",
+      "Exit: 0 done (status ok or no_wrinkles), 1 error (bad input), 2 usage, 4 no board plane or no\n"
+      "garment found (result.json is still written).",
       "ironkit perceive"};
   std::string scan_path, outdir, config, robot, up, detector;
   std::vector<std::string> settings;
@@ -109,6 +110,13 @@ int RunPerceive(int argc, char** argv) {
 #endif
   }
   if (!quiet) std::printf("%s: %s\n", scan_path.c_str(), result.BriefReport().c_str());
+  // No board or no garment: nothing to iron, so a caller must not go on as if a path came out.
+  // result.json is still written (it says why); a flat garment (no_wrinkles) is a result.
+  if (result.status == PerceptionStatus::kNoPlane || result.status == PerceptionStatus::kNoGarment) {
+    std::fprintf(stderr, "ironkit perceive: error: %s: %s: %s\n", scan_path.c_str(),
+                 ToString(result.status), result.message.c_str());
+    return kExitNothingToIron;
+  }
   if (!quiet && !result.message.empty()) std::printf("  %s\n", result.message.c_str());
   return 0;
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <unordered_set>
 
 #include "core/check.h"
@@ -98,10 +100,12 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   result.up_scan = plane.up;
   if (!plane.found) {
     result.status = PerceptionStatus::kNoPlane;
-    result.message = "no plane with |n.up| >= " + std::to_string(options.plane.min_up_alignment) +
-                     " and >= " + std::to_string(options.plane.min_inliers) + " inliers (up = " +
-                     std::to_string(plane.up.x()) + "," + std::to_string(plane.up.y()) + "," +
-                     std::to_string(plane.up.z()) + (options.plane.estimate_up ? ", estimated" : "") + ")";
+    std::ostringstream message;
+    message << std::setprecision(3) << "no plane with |n.up| >= " << options.plane.min_up_alignment
+            << " and >= " << options.plane.min_inliers << " inliers (up = " << plane.up.x() << ","
+            << plane.up.y() << "," << plane.up.z() << (options.plane.estimate_up ? ", estimated" : "")
+            << "; try --up)";
+    result.message = message.str();
     clock.Finish();
     return result;
   }
