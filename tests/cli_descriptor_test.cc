@@ -94,6 +94,16 @@ TEST_F(DescriptorCli, BadInputsGiveOneLineErrors) {
   EXPECT_EQ(RunIronkitCli("bench", &out), 2);
   EXPECT_EQ(RunIronkitCli("bench --dense 100 --wild-radius -1", &out), 1);
   EXPECT_NE(out.find("WildOptions.radius"), std::string::npos) << out;
+  EXPECT_EQ(RunIronkitCli("bench --dense 100 --simd neon", &out), 1);
+  EXPECT_NE(out.find("simd"), std::string::npos) << out;
+}
+
+TEST_F(DescriptorCli, BenchNamesTheKernelVariantItRan) {
+  std::string out;
+  ASSERT_EQ(RunIronkitCli("bench --dense 3000 --threads 2 --simd sse2 --json", &out, false), 0) << out;
+  EXPECT_EQ(nlohmann::json::parse(out)["simd"], "sse2");
+  ASSERT_EQ(RunIronkitCli("bench --dense 3000 --threads 2 --json", &out, false), 0) << out;
+  EXPECT_NE(nlohmann::json::parse(out)["simd"], "auto");  // auto is resolved to a level
 }
 
 }  // namespace

@@ -127,7 +127,7 @@ int RunBench(int argc, char** argv) {
                  "grid cells per radius of the fast path (default 0 = from the density; speed only)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--simd", simd,
-                 "kernel variant of the fast path: auto (the widest the CPU has), sse2, avx2 (speed only)");
+                 "kernel variant of the fast path: auto (the widest the CPU has), sse2, avx2, avx512 (speed only)");
   app.add_option("--repeat", repeat,
                  "run the fast path this many times and report the fastest (default 1; the PCL way runs once)")
       ->check(CLI::PositiveNumber);

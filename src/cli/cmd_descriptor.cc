@@ -64,6 +64,8 @@ int RunDescriptor(int argc, char** argv) {
   app.add_option("--wild-radius", wild_options.radius, "m (paper: 0.03)");
   app.add_option("--viewpoint", viewpoint_text,
                  "x,y,z the normals are oriented toward, scan frame (default 0,0,1000)");
+  std::string simd = "auto";
+  app.add_option("--simd", simd, "kernel variant of the fast method: auto, sse2, avx2, avx512 (speed only)");
   app.add_flag("--authors-bias", wild_options.authors_plus_one_bias,
                "WiLD as the authors' code: (1 + sum)/k instead of the mean");
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
@@ -85,6 +87,7 @@ int RunDescriptor(int argc, char** argv) {
     }
   }
   normal_options.threads = wild_options.threads = rsd_options.threads = threads;
+  normal_options.simd = wild_options.simd = ResolveSimd(ParseSimd(simd));
   normal_options.Check();
   wild_options.Check();
 
