@@ -51,6 +51,7 @@ template <class Kernel>
   }
   for (int k = 0; k < N; ++k) f[k] = acc[k];
 }
+
 // Kernel (all const, thread-safe):
 //   using Agg = ...;                       // value-initialised Agg is the zero sum
 //   const Agg& CellAgg(uint32_t c) const;  // sum over cell c, relative to cell c's origin
@@ -60,7 +61,8 @@ template <class Kernel>
 //   // Adds the points at sorted positions j.. that TestBall found inside (b.in; b.d = q - p)
 //   // to the kSums float lane sums `f`. Inlined into the range loop (AddRange).
 //   void Accumulate(VecF* f, const BallLanes& b, uint32_t j) const;
-//   // a += the single points' sums; (qx, qy, qz) and query_cell as in AddPartial.
+//   // a += the single points' sums (kSums, in the order of f) of the point (qx, qy, qz)
+//   // of cell query_cell.
 //   void AddSingles(Agg* a, const double* sums, float qx, float qy, float qz,
 //                   uint32_t query_cell) const;
 //   bool Wanted(uint32_t i) const;         // false: Finish is not called for i

@@ -33,7 +33,7 @@ class NormalsKernel {
       const Eigen::Vector3d o = Origin(static_cast<std::uint32_t>(c));
       Moments m;
       for (std::uint32_t j = cell.begin; j < cell.end; ++j) {
-        Accumulate(&m, grid.x()[j] - o.x(), grid.y()[j] - o.y(), grid.z()[j] - o.z());
+        AddPoint(&m, grid.x()[j] - o.x(), grid.y()[j] - o.y(), grid.z()[j] - o.z());
       }
       cells_[c] = m;
     });
@@ -139,7 +139,7 @@ class NormalsKernel {
   }
 
  private:
-  static void Accumulate(Moments* m, double x, double y, double z) {
+  static void AddPoint(Moments* m, double x, double y, double z) {
     m->n += 1;
     m->x += x;
     m->y += y;
