@@ -30,6 +30,7 @@ struct PerceptionResult {
 
   // Garment: indices into Scan::points, and per garment point data (same order).
   double colour_separation = 0.0;  // garment vs board colour separation (segmentation)
+  double colour_distance = 0.0;    // garment vs board mean colour distance (HSV cone units)
   std::vector<std::uint32_t> garment;
   std::vector<Vec3f> garment_board;      // positions in the board frame
   std::vector<Vec3f> garment_normals;    // board frame, NaN where undefined

@@ -124,6 +124,7 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
       SegmentGarment(points_board, scan.has_colors() ? scan.colors : grey, candidates, options.segmentation);
   clock.Stage("segmentation");
   result.colour_separation = seg.colour_separation;
+  result.colour_distance = seg.colour_distance;
   if (seg.garment.empty()) {
     result.status = PerceptionStatus::kNoGarment;
     result.message = seg.colour_separation < options.segmentation.min_colour_separation

@@ -52,6 +52,7 @@ json ToJson(const PerceptionResult& r, const Scan& scan, const PerceptionOptions
   j["plane_inliers"] = r.plane_inliers.size();
   j["garment_points"] = r.garment.size();
   j["colour_separation"] = r.colour_separation;
+  j["colour_distance"] = r.colour_distance;
   j["wrinkleness"] = r.wrinkleness;
   j["wrinkle_pixels"] = r.wrinkle_pixels;
   j["grid"] = r.grid.cols > 0 ? ToJson(r.grid) : json(nullptr);

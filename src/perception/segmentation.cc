@@ -199,7 +199,8 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
       const Eigen::Vector3d m0 = sum[0] / cnt[0], m1 = sum[1] / cnt[1];
       const double var0 = (sq[0] / cnt[0] - m0.cwiseProduct(m0)).sum();
       const double var1 = (sq[1] / cnt[1] - m1.cwiseProduct(m1)).sum();
-      result.colour_separation = (m0 - m1).norm() / std::sqrt(std::max(1e-12, 0.5 * (var0 + var1)));
+      result.colour_distance = (m0 - m1).norm();
+      result.colour_separation = result.colour_distance / std::sqrt(std::max(1e-12, 0.5 * (var0 + var1)));
     }
   }
   if (result.colour_separation < options.min_colour_separation) return result;

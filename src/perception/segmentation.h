@@ -72,6 +72,7 @@ struct SegmentationResult {
   int garment_cluster = -1;
   std::size_t candidates = 0;
   double colour_separation = 0.0;  // see SegmentationOptions::min_colour_separation
+  double colour_distance = 0.0;    // |mean colour difference| of the two sides, HSV cone units
   double point_spacing = 0.0;      // m, mean spacing of the candidates (top view)
   double cluster_tolerance = 0.0;  // m, the Euclidean tolerance used
 };
