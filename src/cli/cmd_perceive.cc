@@ -13,7 +13,6 @@
 #include "core/log.h"
 #include "core/threads.h"
 #include "core/timer.h"
-#include "eval/dataset.h"
 #include "io/scan_io.h"
 #include "perception/detectors.h"
 #include "perception/options_json.h"
@@ -63,24 +62,7 @@ int RunPerceive(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
-  if (up.empty() && config.empty() &&
-      std::none_of(settings.begin(), settings.end(),
-                   [](const std::string& s) {
-                     return s.rfind("plane.up", 0) == 0 || s.rfind("plane.estimate_up", 0) == 0;
-                   })) {
-    // A scan of a dataset (e.g. from `ironkit synth`) knows its up axis; a scan that looks at
-    // more than the board (floor, walls) needs it to pick the board over the floor.
-    const eval::Dataset dataset = eval::ReadDataset(scan_path);
-    const auto& scan_up = dataset.scans.front().up ? dataset.scans.front().up : dataset.up;
-    if (scan_up) {
-      std::ostringstream text;
-      text << scan_up->x() << "," << scan_up->y() << "," << scan_up->z();
-      up = text.str();
-      log::Info("[perceive] up axis " + up + " from " + dataset.root + "/dataset.json");
-    } else {
-      up = "auto";
-    }
-  }
+  up = ResolveUpArgument(scan_path, up, config, settings, "perceive");
   const PerceptionOptions options = LoadPerceptionOptions(detector, config, settings, robot, up, threads);
   if (print_options) {
     std::printf("%s\n", ToJson(options).dump(2).c_str());

@@ -130,7 +130,9 @@ int RunRender(int argc, char** argv) {
   app.add_option("--detector", detector, "wrinkle detector when INPUT is a scan (default height; wild = the paper's)");
   app.add_option("--config", config, "perception options JSON when INPUT is a scan");
   app.add_option("--set", settings, "override one perception option, e.g. --set region.lower_threshold=0.3");
-  app.add_option("--up", up, "up axis of the scan frame, e.g. 0,-1,0 (default 0,0,1)");
+  app.add_option("--up", up,
+                 "up axis of the scan frame, e.g. 0,-1,0, or auto; default: the up axis of a dataset.json "
+                 "beside SCAN, else auto");
   app.add_option("--label-field", label_field, "vertex property with ground-truth labels (default label)");
   app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
@@ -173,7 +175,8 @@ int RunRender(int argc, char** argv) {
       }
       if (threads > 0) perception.threads = threads;
     } else {
-      perception = LoadPerceptionOptions(detector, config, settings, "", up, threads);
+      perception = LoadPerceptionOptions(detector, config, settings, "",
+                                         ResolveUpArgument(scan_path, up, config, settings, "render"), threads);
     }
     const Scan scan = ReadScan(scan_path);
     log::Progress("[render] load " + std::to_string(timer.Seconds()) + " s (" + std::to_string(scan.size()) +

@@ -1,10 +1,13 @@
 #include "cli/perceive_output.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "core/check.h"
+#include "core/log.h"
+#include "eval/dataset.h"
 #include "io/image_io.h"
 #include "io/scan_io.h"
 #include "perception/detectors.h"
@@ -136,6 +139,25 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
   if (threads > 0) options.threads = threads;
   options.Check();
   return options;
+}
+
+bool UpDecidedByOptions(const std::string& config_file, const std::vector<std::string>& settings) {
+  return !config_file.empty() || std::any_of(settings.begin(), settings.end(), [](const std::string& s) {
+           return s.rfind("plane.up", 0) == 0 || s.rfind("plane.estimate_up", 0) == 0;
+         });
+}
+
+std::string ResolveUpArgument(const std::string& scan_path, const std::string& up,
+                              const std::string& config_file, const std::vector<std::string>& settings,
+                              const std::string& command) {
+  if (!up.empty() || UpDecidedByOptions(config_file, settings)) return up;
+  const eval::Dataset dataset = eval::ReadDataset(scan_path);
+  const auto& scan_up = dataset.scans.front().up ? dataset.scans.front().up : dataset.up;
+  if (!scan_up) return "auto";
+  std::ostringstream text;
+  text << scan_up->x() << "," << scan_up->y() << "," << scan_up->z();
+  log::Info("[" + command + "] up axis " + text.str() + " from " + dataset.root + "/dataset.json");
+  return text.str();
 }
 
 }  // namespace ironkit::cli

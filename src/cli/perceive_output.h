@@ -21,4 +21,15 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
                                         const std::string& robot_from_scan_file, const std::string& up,
                                         int threads);
 
+// True when a config file or a --set plane.up / plane.estimate_up decides the up axis.
+bool UpDecidedByOptions(const std::string& config_file, const std::vector<std::string>& settings);
+
+// The --up argument to use for SCAN: `up` when given (or when a config or a --set plane.up...
+// decides); else the up axis of a dataset.json beside the scan (logged); else "auto" (estimated
+// from the scan's largest plane). A scan that sees more than the board (floor, walls) needs
+// the right up to choose the board over the floor. @throws FileError for a bad dataset.json.
+std::string ResolveUpArgument(const std::string& scan_path, const std::string& up,
+                              const std::string& config_file, const std::vector<std::string>& settings,
+                              const std::string& command);
+
 }  // namespace ironkit::cli
