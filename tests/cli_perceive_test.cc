@@ -145,4 +145,20 @@ TEST_F(Cli, CoarseScanKeepsItsGarmentWithTheSpacingScaledTolerance) {
   EXPECT_EQ(status(" --set segmentation.cluster_tolerance_spacing_factor=0").first, "no_garment");
 }
 
+// `iron --scan` takes the scan's up axis and robot frame from the dataset.json beside it; a
+// flat garment is nothing to iron (exit 0), a scan without any frame is a clear error.
+TEST_F(Cli, IronOnAStoredScanUsesItsDatasetFrames) {
+  const std::string data = std::string(IRONKIT_SOURCE_DIR) + "/datasets/";
+  const RunResult wrinkled = RunIronkit("iron --arm mock --scan " + data + "paper10/paper10_01.ply -o " + Path("a"));
+  EXPECT_EQ(wrinkled.exit_code, 0) << wrinkled.output;
+  EXPECT_NE(wrinkled.output.find("completed"), std::string::npos) << wrinkled.output;
+  const RunResult flat = RunIronkit("iron --arm mock --scan " + data + "tune/tune_00.ply -o " + Path("b"));
+  EXPECT_EQ(flat.exit_code, 0) << flat.output;
+  EXPECT_NE(flat.output.find("nothing to iron"), std::string::npos) << flat.output;
+  fs::copy_file(data + "paper10/paper10_01.ply", Path("lone.ply"));
+  const RunResult lone = RunIronkit("iron --arm mock --scan " + Path("lone.ply") + " -o " + Path("c"));
+  EXPECT_EQ(lone.exit_code, 1) << lone.output;
+  EXPECT_NE(lone.output.find("--robot-from-scan"), std::string::npos) << lone.output;
+}
+
 }  // namespace

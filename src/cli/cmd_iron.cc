@@ -20,6 +20,7 @@
 #include "core/check.h"
 #include "core/log.h"
 #include "core/timer.h"
+#include "eval/dataset.h"
 #include "io/scan_io.h"
 #include "perception/pipeline.h"
 #include "synth/scene.h"
@@ -51,7 +52,7 @@ constexpr const char* kHelp =
     "Outputs: OUTDIR/run.json, OUTDIR/arm_log.jsonl (one JSON object per control step, see\n"
     "src/control/arm_log.h); --trials N: OUTDIR/trial_K/..., OUTDIR/table2.md, table2.csv, fig5.csv.\n"
     "--arm recorded:LOG replays a log: exit 1 at the first command that differs.\n"
-    "Exit: 0 done, 1 error or replay mismatch, 2 usage.";
+    "Exit: 0 done, 1 error or replay mismatch, 2 usage, 4 (--scan) no board plane or no garment.";
 
 // The synthetic scene's garment height field as the mock arm's contact surface.
 class SceneSurface : public control::ContactSurface {
@@ -339,7 +340,8 @@ int RunIron(int argc, char** argv) {
   app.add_option("--preset", preset, "synthetic scene preset (default paper10)");
   app.add_option("--index", index, "scene index within the preset (default 5: a 2-wrinkle paper10 scene)");
   app.add_option("--scan", scan_path, "iron the path of this scan once (flat board mock, no rescan)");
-  app.add_option("--up", up, "with --scan: up axis of the scan frame (default 0,0,1)");
+  app.add_option("--up", up,
+                 "with --scan: up axis of the scan frame, or auto (default: dataset.json beside the scan, else auto)");
   app.add_option("--robot-from-scan", robot, "with --scan: 4x4 robot_from_scan (JSON array or 16 numbers)");
   app.add_option("--max-iterations", cfg.max_iterations, "ironing passes at most (default 3)")
       ->check(CLI::PositiveNumber);
@@ -376,11 +378,31 @@ int RunIron(int argc, char** argv) {
   if (!scan_path.empty()) {
     // One pass on a stored scan: the mock's board is the perceived plane, without a garment.
     const Scan scan = ReadScan(scan_path);
-    const PerceptionOptions po = LoadPerceptionOptions(detector, perception_config, perception_set, robot, up, 0);
+    PerceptionOptions po = LoadPerceptionOptions(
+        detector, perception_config, perception_set, robot,
+        ResolveUpArgument(scan_path, up, perception_config, perception_set, "iron"), 0);
+    if (!po.robot_from_scan) {
+      const eval::Dataset dataset = eval::ReadDataset(scan_path);
+      const auto& from_dataset = dataset.scans.front().robot_from_scan ? dataset.scans.front().robot_from_scan
+                                                                        : dataset.robot_from_scan;
+      if (!from_dataset) {
+        throw Error(scan_path + ": the path must be in the robot frame: give --robot-from-scan T.json "
+                    "(or a dataset.json beside the scan with robot_from_scan)");
+      }
+      po.robot_from_scan = *from_dataset;
+    }
     const PerceptionResult perception = RunPerception(scan, po);
+    if (perception.status == PerceptionStatus::kNoWrinkles) {
+      std::printf("%s: no wrinkles, nothing to iron (wrinkleness 0)\n", scan_path.c_str());
+      return 0;
+    }
     if (perception.status != PerceptionStatus::kOk || perception.path_robot.empty()) {
-      std::fprintf(stderr, "%s: no ironing path (%s)\n", scan_path.c_str(), ToString(perception.status));
-      return 1;
+      std::fprintf(stderr, "ironkit iron: error: %s: no ironing path (%s%s%s)\n", scan_path.c_str(),
+                   ToString(perception.status), perception.message.empty() ? "" : ": ",
+                   perception.message.c_str());
+      return perception.status == PerceptionStatus::kNoPlane || perception.status == PerceptionStatus::kNoGarment
+                 ? kExitNothingToIron
+                 : 1;
     }
     const Eigen::Isometry3d robot_from_scan = po.robot_from_scan.value_or(Eigen::Isometry3d::Identity());
     const Eigen::Isometry3d robot_from_board = robot_from_scan * perception.grid.board_from_scan.inverse();
