@@ -1,7 +1,5 @@
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
-
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
