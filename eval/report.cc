@@ -237,8 +237,9 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
   for (const std::string& d : eval.descriptors) {
     auto it = in.thresholds.find(d);
     const DetectorInfo* info = FindDetector(d);
-    th.rows.push_back({DisplayName(d), it == in.thresholds.end() ? "-" : Fmt("%.2f", it->second.thresholds.lower),
-                       it == in.thresholds.end() ? "-" : Fmt("%.2f", it->second.thresholds.upper),
+    const bool band = it != in.thresholds.end() && (!info || info->uses_thresholds);
+    th.rows.push_back({DisplayName(d), band ? Fmt("%.2f", it->second.thresholds.lower) : "-",
+                       band ? Fmt("%.2f", it->second.thresholds.upper) : "-",
                        it == in.thresholds.end() ? "-" : it->second.source,
                        info ? info->description : ""});
   }

@@ -179,6 +179,19 @@ TEST_F(EvalEndToEnd, ReportFilesAndSchema) {
   EXPECT_NE(text.str().find("64.43"), std::string::npos);
 }
 
+TEST_F(EvalEndToEnd, ReportShowsNoBandForADetectorWithItsOwnRegionStage) {
+  const Dataset ds = ReadDataset(dir_->string());
+  EvalOptions options = WildOnly();
+  options.descriptors = {"wild", "height"};
+  const DatasetEval result = EvaluateDataset(ds, options);
+  ReportInputs inputs;
+  inputs.thresholds["wild"] = {{0.4, 0.95}, "paper III-B"};
+  inputs.thresholds["height"] = {{0.4, 0.95}, "absolute heights"};
+  const std::string md = ReportMarkdown(result, inputs, dir_->string());
+  EXPECT_NE(md.find("| WiLD | 0.40 | 0.95 | paper III-B |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| height | - | - | absolute heights |"), std::string::npos) << md;
+}
+
 int RunCli(const std::string& args, std::string* err) {
   const std::string err_file = (fs::temp_directory_path() / ("ironkit_eval_err_" + std::to_string(::getpid()))).string();
   const int rc = std::system((std::string(IRONKIT_BINARY) + " eval " + args + " 2>" + err_file + " >/dev/null").c_str());

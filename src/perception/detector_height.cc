@@ -106,6 +106,7 @@ DetectorInfo HeightDetector() {
     return z;
   };
   d.thresholds_source = "absolute heights; extent_fraction tuned on datasets/tune";
+  d.uses_thresholds = false;  // seed height and extent fraction, not a band on an image
   d.region = [](const DetectorImageInput& in, cv::Mat* shown) {
     if (shown) *shown = in.relief;
     return HysteresisRegion(in.relief, in.inner_mask, in.options.height);

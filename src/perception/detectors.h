@@ -41,6 +41,8 @@ struct DetectorInfo {
   // Optional: returns the CV_8U 0/255 wrinkle region (before the minimum-area filter) and
   // optionally the image to show as "normalized". Null = the common threshold stage.
   std::function<cv::Mat(const DetectorImageInput&, cv::Mat* shown)> region;
+  // False when the region stage ignores lower/upper_threshold (reports show no band then).
+  bool uses_thresholds = true;
 };
 
 // The detector the command line uses when none is named (perceive, iron, render). Not the
