@@ -56,13 +56,11 @@ void ConfigureRansac(pcl::SacModel model, const PlaneOptions& options,
   seg->setMaxIterations(options.max_iterations);
 }
 
-}  // namespace
-
-Eigen::Vector3d EstimateUpAxis(const std::vector<Vec3f>& points, const PlaneOptions& options) {
-  options.Check();
+// EstimateUpAxis on the RANSAC cloud `work` of a scan of full_size points.
+Eigen::Vector3d EstimateUpAxisOn(const pcl::PointCloud<pcl::PointXYZ>::Ptr& work, std::size_t full_size,
+                                 const PlaneOptions& options) {
   const Eigen::Vector3d fallback = options.up.normalized();
-  if (points.size() < 3) return fallback;
-  const auto work = RansacCloud(points, options);
+  if (work->size() < 3) return fallback;
   pcl::SACSegmentation<pcl::PointXYZ> seg;
   ConfigureRansac(pcl::SACMODEL_PLANE, options, &seg);
   seg.setInputCloud(work);
@@ -70,7 +68,7 @@ Eigen::Vector3d EstimateUpAxis(const std::vector<Vec3f>& points, const PlaneOpti
   pcl::PointIndices inliers;
   seg.segment(inliers, coeffs);
   if (coeffs.values.size() != 4 ||
-      inliers.indices.size() < static_cast<std::size_t>(MinInliersOn(*work, points.size(), options))) {
+      inliers.indices.size() < static_cast<std::size_t>(MinInliersOn(*work, full_size, options))) {
     return fallback;
   }
   Eigen::Vector3d n(coeffs.values[0], coeffs.values[1], coeffs.values[2]);
@@ -83,12 +81,20 @@ Eigen::Vector3d EstimateUpAxis(const std::vector<Vec3f>& points, const PlaneOpti
   return n.dot(-centroid) >= 0 ? n : Eigen::Vector3d(-n);
 }
 
+}  // namespace
+
+Eigen::Vector3d EstimateUpAxis(const std::vector<Vec3f>& points, const PlaneOptions& options) {
+  options.Check();
+  return EstimateUpAxisOn(RansacCloud(points, options), points.size(), options);
+}
+
 PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions& options) {
   options.Check();
   PlaneResult result;
-  const Eigen::Vector3d up = options.estimate_up ? EstimateUpAxis(points, options) : options.up.normalized();
-  result.up = up;
   const auto work = RansacCloud(points, options);
+  const Eigen::Vector3d up =
+      options.estimate_up ? EstimateUpAxisOn(work, points.size(), options) : options.up.normalized();
+  result.up = up;
   const int min_inliers_work = MinInliersOn(*work, points.size(), options);
 
   // Repeated extraction (authors' code): only planes whose normal is within
