@@ -340,8 +340,7 @@ int RunIron(int argc, char** argv) {
   app.add_option("--preset", preset, "synthetic scene preset (default paper10)");
   app.add_option("--index", index, "scene index within the preset (default 5: a 2-wrinkle paper10 scene)");
   app.add_option("--scan", scan_path, "iron the path of this scan once (flat board mock, no rescan)");
-  app.add_option("--up", up,
-                 "with --scan: up axis of the scan frame, or auto (default: dataset.json beside the scan, else auto)");
+  app.add_option("--up", up, std::string("with --scan: ") + kUpOptionHelp);
   app.add_option("--robot-from-scan", robot, "with --scan: 4x4 robot_from_scan (JSON array or 16 numbers)");
   app.add_option("--max-iterations", cfg.max_iterations, "ironing passes at most (default 3)")
       ->check(CLI::PositiveNumber);

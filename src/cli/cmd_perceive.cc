@@ -47,9 +47,7 @@ int RunPerceive(int argc, char** argv) {
   app.add_option("--config", config, "JSON file of options (as printed by --print-options)");
   app.add_option("--set", settings, "override one option, e.g. --set region.lower_threshold=0.3 (repeatable)");
   app.add_option("--robot-from-scan", robot, "4x4 robot_from_scan transform (JSON array or 16 numbers)");
-  app.add_option("--up", up,
-                 "up axis of the scan frame, e.g. 0,-1,0, or auto (from the scan's largest plane); default: "
-                 "the up axis of a dataset.json beside SCAN, else auto");
+  app.add_option("--up", up, kUpOptionHelp);
   app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_option("--figures", figures,
                  "also render figures off-screen into OUTDIR/figures (comma list of scene, plane, garment, "

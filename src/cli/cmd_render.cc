@@ -130,9 +130,7 @@ int RunRender(int argc, char** argv) {
   app.add_option("--detector", detector, "wrinkle detector when INPUT is a scan (default height; wild = the paper's)");
   app.add_option("--config", config, "perception options JSON when INPUT is a scan");
   app.add_option("--set", settings, "override one perception option, e.g. --set region.lower_threshold=0.3");
-  app.add_option("--up", up,
-                 "up axis of the scan frame, e.g. 0,-1,0, or auto; default: the up axis of a dataset.json "
-                 "beside SCAN, else auto");
+  app.add_option("--up", up, std::string("when INPUT is a scan: ") + kUpOptionHelp);
   app.add_option("--label-field", label_field, "vertex property with ground-truth labels (default label)");
   app.add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");

@@ -21,6 +21,11 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
                                         const std::string& robot_from_scan_file, const std::string& up,
                                         int threads);
 
+// Help text of --up, shared by the subcommands that perceive a scan (see ResolveUpArgument).
+inline constexpr const char* kUpOptionHelp =
+    "up axis of the scan frame, e.g. 0,-1,0, or auto (from the scan's largest plane); default: the "
+    "up axis of a dataset.json beside the scan, else auto";
+
 // True when a config file or a --set plane.up / plane.estimate_up decides the up axis.
 bool UpDecidedByOptions(const std::string& config_file, const std::vector<std::string>& settings);
 
