@@ -126,6 +126,11 @@ Dataset ReadDataset(const std::string& path) {
       }
       j.erase("scans");
     }
+    // Each scan's effective frames: its own entry's, else the dataset's.
+    for (DatasetScan& s : ds.scans) {
+      if (!s.up) s.up = ds.up;
+      if (!s.robot_from_scan) s.robot_from_scan = ds.robot_from_scan;
+    }
   } catch (const json::exception& e) {
     throw FileError(manifest, std::string("unexpected value: ") + e.what());
   } catch (const FileError&) {

@@ -18,7 +18,7 @@ struct DatasetScan {
   std::string name;  // file stem ("shirt_01" for shirt_01.ply)
   std::string path;  // full path of the scan file
   std::string metadata_json = "{}";  // this scan's entry of dataset.json ("{}" if none)
-  // Per-scan overrides from that entry ("up_axis"/"up", "robot_from_scan").
+  // This scan's frames: its entry's "up_axis"/"up" and "robot_from_scan", else the dataset's.
   std::optional<Eigen::Vector3d> up;
   std::optional<Eigen::Isometry3d> robot_from_scan;
 };

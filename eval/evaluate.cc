@@ -51,15 +51,13 @@ PerceptionOptions OptionsFor(const std::string& descriptor, const Dataset& datas
   auto base = options.perception_for.find(descriptor);
   PerceptionOptions p = base != options.perception_for.end() ? base->second : options.perception;
   p.detector = descriptor;
-  if (options.use_dataset_up) {
-    const auto& up = entry && entry->up ? entry->up : dataset.up;
-    if (up) {
-      p.plane.up = *up;
-      p.plane.estimate_up = false;
-    }
+  const auto& up = entry ? entry->up : dataset.up;
+  if (options.use_dataset_up && up) {
+    p.plane.up = *up;
+    p.plane.estimate_up = false;
   }
-  if (entry && entry->robot_from_scan) p.robot_from_scan = *entry->robot_from_scan;
-  else if (dataset.robot_from_scan) p.robot_from_scan = *dataset.robot_from_scan;
+  const auto& robot_from_scan = entry ? entry->robot_from_scan : dataset.robot_from_scan;
+  if (robot_from_scan) p.robot_from_scan = *robot_from_scan;
   auto it = options.thresholds.find(descriptor);
   if (it != options.thresholds.end()) {
     p.region.lower_threshold = it->second.lower;

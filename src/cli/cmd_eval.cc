@@ -171,7 +171,7 @@ int RunEval(int argc, char** argv) {
   options.labels.field = label_field;
   options.jobs = jobs;
   // Without --up, a config or --set plane.up: the dataset's up where it has one, else auto.
-  const std::string up_default = up.empty() && !UpDecidedByOptions(config, settings) ? "auto" : up;
+  const std::string up_default = UpComesFromDataset(up, config, settings) ? "auto" : up;
   for (const std::string& d : descriptors)
     options.perception_for[d] = LoadPerceptionOptions(d, config, settings, "", up_default, threads);
   options.perception = options.perception_for.at(descriptors.front());

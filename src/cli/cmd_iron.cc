@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -377,18 +378,18 @@ int RunIron(int argc, char** argv) {
   if (!scan_path.empty()) {
     // One pass on a stored scan: the mock's board is the perceived plane, without a garment.
     const Scan scan = ReadScan(scan_path);
-    PerceptionOptions po = LoadPerceptionOptions(
-        detector, perception_config, perception_set, robot,
-        ResolveUpArgument(scan_path, up, perception_config, perception_set, "iron"), 0);
+    // The scan's dataset.json (read once, when a frame is not on the command line).
+    const bool up_from_dataset = UpComesFromDataset(up, perception_config, perception_set);
+    std::optional<eval::DatasetScan> entry;
+    if (up_from_dataset || robot.empty()) entry = eval::ReadDataset(scan_path).scans.front();
+    PerceptionOptions po = LoadPerceptionOptions(detector, perception_config, perception_set, robot,
+                                                 up_from_dataset ? UpArgumentFrom(*entry, "iron") : up, 0);
     if (!po.robot_from_scan) {
-      const eval::Dataset dataset = eval::ReadDataset(scan_path);
-      const auto& from_dataset = dataset.scans.front().robot_from_scan ? dataset.scans.front().robot_from_scan
-                                                                        : dataset.robot_from_scan;
-      if (!from_dataset) {
+      if (!entry || !entry->robot_from_scan) {
         throw Error(scan_path + ": the path must be in the robot frame: give --robot-from-scan T.json "
                     "(or a dataset.json beside the scan with robot_from_scan)");
       }
-      po.robot_from_scan = *from_dataset;
+      po.robot_from_scan = *entry->robot_from_scan;
     }
     const PerceptionResult perception = RunPerception(scan, po);
     if (perception.status == PerceptionStatus::kNoWrinkles) {

@@ -11,6 +11,7 @@
 #include "core/log.h"
 #include "core/threads.h"
 #include "core/timer.h"
+#include "eval/dataset.h"
 #include "io/scan_io.h"
 #include "perception/detectors.h"
 #include "perception/options_json.h"
@@ -58,7 +59,9 @@ int RunPerceive(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
-  up = ResolveUpArgument(scan_path, up, config, settings, "perceive");
+  if (UpComesFromDataset(up, config, settings)) {
+    up = UpArgumentFrom(eval::ReadDataset(scan_path).scans.front(), "perceive");
+  }
   const PerceptionOptions options = LoadPerceptionOptions(detector, config, settings, robot, up, threads);
   if (print_options) {
     std::printf("%s\n", ToJson(options).dump(2).c_str());

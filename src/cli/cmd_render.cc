@@ -173,8 +173,10 @@ int RunRender(int argc, char** argv) {
       }
       if (threads > 0) perception.threads = threads;
     } else {
-      perception = LoadPerceptionOptions(detector, config, settings, "",
-                                         ResolveUpArgument(scan_path, up, config, settings, "render"), threads);
+      if (UpComesFromDataset(up, config, settings)) {
+        up = UpArgumentFrom(eval::ReadDataset(scan_path).scans.front(), "render");
+      }
+      perception = LoadPerceptionOptions(detector, config, settings, "", up, threads);
     }
     const Scan scan = ReadScan(scan_path);
     log::Progress("[render] load " + std::to_string(timer.Seconds()) + " s (" + std::to_string(scan.size()) +

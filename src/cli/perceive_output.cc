@@ -141,22 +141,19 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
   return options;
 }
 
-bool UpDecidedByOptions(const std::string& config_file, const std::vector<std::string>& settings) {
-  return !config_file.empty() || std::any_of(settings.begin(), settings.end(), [](const std::string& s) {
+bool UpComesFromDataset(const std::string& up, const std::string& config_file,
+                        const std::vector<std::string>& settings) {
+  return up.empty() && config_file.empty() &&
+         std::none_of(settings.begin(), settings.end(), [](const std::string& s) {
            return s.rfind("plane.up", 0) == 0 || s.rfind("plane.estimate_up", 0) == 0;
          });
 }
 
-std::string ResolveUpArgument(const std::string& scan_path, const std::string& up,
-                              const std::string& config_file, const std::vector<std::string>& settings,
-                              const std::string& command) {
-  if (!up.empty() || UpDecidedByOptions(config_file, settings)) return up;
-  const eval::Dataset dataset = eval::ReadDataset(scan_path);
-  const auto& scan_up = dataset.scans.front().up ? dataset.scans.front().up : dataset.up;
-  if (!scan_up) return "auto";
+std::string UpArgumentFrom(const eval::DatasetScan& scan, const std::string& command) {
+  if (!scan.up) return "auto";
   std::ostringstream text;
-  text << scan_up->x() << "," << scan_up->y() << "," << scan_up->z();
-  log::Info("[" + command + "] up axis " + text.str() + " from " + dataset.root + "/dataset.json");
+  text << scan.up->x() << "," << scan.up->y() << "," << scan.up->z();
+  log::Info("[" + command + "] up axis " + text.str() + " from the dataset.json beside " + scan.path);
   return text.str();
 }
 

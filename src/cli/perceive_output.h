@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/scan.h"
+#include "eval/dataset.h"
 #include "perception/perception_options.h"
 #include "perception/perception_result.h"
 
@@ -21,20 +22,19 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
                                         const std::string& robot_from_scan_file, const std::string& up,
                                         int threads);
 
-// Help text of --up, shared by the subcommands that perceive a scan (see ResolveUpArgument).
+// Help text of --up, shared by the subcommands that perceive a scan (see UpComesFromDataset).
 inline constexpr const char* kUpOptionHelp =
     "up axis of the scan frame, e.g. 0,-1,0, or auto (from the scan's largest plane); default: the "
     "up axis of a dataset.json beside the scan, else auto";
 
-// True when a config file or a --set plane.up / plane.estimate_up decides the up axis.
-bool UpDecidedByOptions(const std::string& config_file, const std::vector<std::string>& settings);
-
-// The --up argument to use for SCAN: `up` when given (or when a config or a --set plane.up...
-// decides); else the up axis of a dataset.json beside the scan (logged); else "auto" (estimated
-// from the scan's largest plane). A scan that sees more than the board (floor, walls) needs
-// the right up to choose the board over the floor. @throws FileError for a bad dataset.json.
-std::string ResolveUpArgument(const std::string& scan_path, const std::string& up,
-                              const std::string& config_file, const std::vector<std::string>& settings,
-                              const std::string& command);
+// True when nothing on the command line decides the up axis (no --up, no config file, no
+// --set plane.up / plane.estimate_up): it then comes from the scan's dataset.json, else "auto"
+// (estimated from the scan's largest plane). A scan that sees more than the board (floor,
+// walls) needs the right up to choose the board over the floor.
+bool UpComesFromDataset(const std::string& up, const std::string& config_file,
+                        const std::vector<std::string>& settings);
+// The --up argument a scan's dataset.json gives (logged), or "auto" when it records none.
+// `scan` is the scan's entry of eval::ReadDataset(scan path).
+std::string UpArgumentFrom(const eval::DatasetScan& scan, const std::string& command);
 
 }  // namespace ironkit::cli
