@@ -59,65 +59,73 @@ json ForceJson(const ForceStats& f) {
           {"mean_abs", f.mean_abs}};
 }
 
+// The plain numeric fields of each options struct, named once for writing and for reading
+// (files may omit fields: defaults stay). Vectors, enums and lists are handled beside.
+template <class F>
+void ArmModelNumbers(ArmModelOptions& o, F&& f) {
+  f("axial_trunk_deg", o.axial_trunk_deg);
+  f("frontal_trunk_deg", o.frontal_trunk_deg);
+  f("max_joint_velocity", o.max_joint_velocity);
+  f("joint_limit_margin_deg", o.joint_limit_margin_deg);
+  f("ik_eps", o.ik_eps);
+  f("ik_max_iterations", o.ik_max_iterations);
+  f("ik_position_tolerance", o.ik_position_tolerance);
+  f("ik_orientation_tolerance", o.ik_orientation_tolerance);
+  f("pinv_eps", o.pinv_eps);
+}
+
+template <class F>
+void ControllerNumbers(ControllerOptions& o, F&& f) {
+  f("approach_joint_speed", o.approach_joint_speed);
+  f("approach_height", o.approach_height);
+  f("tool_yaw_deg", o.tool_yaw_deg);
+  f("tare_time", o.tare_time);
+  f("descent_speed", o.descent_speed);
+  f("tangential_speed", o.tangential_speed);
+  f("force_gain", o.force_gain);
+  f("max_vertical_speed", o.max_vertical_speed);
+  f("orientation_gain", o.orientation_gain);
+  f("waypoint_tolerance", o.waypoint_tolerance);
+  f("waypoint_time_factor", o.waypoint_time_factor);
+  f("waypoint_time_margin", o.waypoint_time_margin);
+  f("approach_timeout", o.approach_timeout);
+  f("ascent_speed", o.ascent_speed);
+  f("ascent_distance", o.ascent_distance);
+  f("max_descent", o.max_descent);
+  f("force_limit", o.force_limit);
+  f("sensor_timeout", o.sensor_timeout);
+  f("settle_time", o.settle_time);
+}
+
 }  // namespace
 
-json ToJson(const ArmModelOptions& o) {
-  return {{"axial_trunk_deg", o.axial_trunk_deg},
-          {"frontal_trunk_deg", o.frontal_trunk_deg},
-          {"tcp_offset", Array<3>(o.tcp_offset)},
-          {"max_joint_velocity", o.max_joint_velocity},
-          {"joint_limit_margin_deg", o.joint_limit_margin_deg},
-          {"ik_eps", o.ik_eps},
-          {"ik_max_iterations", o.ik_max_iterations},
-          {"ik_position_tolerance", o.ik_position_tolerance},
-          {"ik_orientation_tolerance", o.ik_orientation_tolerance},
-          {"pinv_eps", o.pinv_eps}};
+json ToJson(const ArmModelOptions& options) {
+  ArmModelOptions o = options;
+  json j = {{"tcp_offset", Array<3>(o.tcp_offset)}};
+  ArmModelNumbers(o, [&](const char* name, const auto& v) { j[name] = v; });
+  return j;
 }
 
 ArmModelOptions ArmModelOptionsFromJson(const json& j) {
   IRONKIT_CHECK(j.is_object(), "arm_model options must be an object");
   ArmModelOptions o;
-  Optional(j, "axial_trunk_deg", &o.axial_trunk_deg);
-  Optional(j, "frontal_trunk_deg", &o.frontal_trunk_deg);
+  ArmModelNumbers(o, [&](const char* name, auto& v) { Optional(j, name, &v); });
   if (j.contains("tcp_offset")) o.tcp_offset = Vector<3>(j.at("tcp_offset"), "tcp_offset");
-  Optional(j, "max_joint_velocity", &o.max_joint_velocity);
-  Optional(j, "joint_limit_margin_deg", &o.joint_limit_margin_deg);
-  Optional(j, "ik_eps", &o.ik_eps);
-  Optional(j, "ik_max_iterations", &o.ik_max_iterations);
-  Optional(j, "ik_position_tolerance", &o.ik_position_tolerance);
-  Optional(j, "ik_orientation_tolerance", &o.ik_orientation_tolerance);
-  Optional(j, "pinv_eps", &o.pinv_eps);
   o.Check();
   return o;
 }
 
-json ToJson(const ControllerOptions& o) {
+json ToJson(const ControllerOptions& options) {
+  ControllerOptions o = options;
   json approach = json::array();
   for (const JointVector& w : o.approach_deg) approach.push_back(Array<6>(w));
-  return {{"strategy", ToString(o.strategy)},
-          {"approach_deg", approach},
-          {"approach_joint_speed", o.approach_joint_speed},
-          {"approach_height", o.approach_height},
-          {"tool_yaw_deg", o.tool_yaw_deg},
-          {"ironing_seed_deg", Array<6>(o.ironing_seed_deg)},
-          {"tare_time", o.tare_time},
-          {"descent_speed", o.descent_speed},
-          {"contact_threshold", Array<6>(o.contact_threshold)},
-          {"contact_rule", o.contact_rule == ControllerOptions::ContactRule::kAny ? "any" : "all"},
-          {"tangential_speed", o.tangential_speed},
-          {"force_gain", o.force_gain},
-          {"max_vertical_speed", o.max_vertical_speed},
-          {"orientation_gain", o.orientation_gain},
-          {"waypoint_tolerance", o.waypoint_tolerance},
-          {"waypoint_time_factor", o.waypoint_time_factor},
-          {"waypoint_time_margin", o.waypoint_time_margin},
-          {"approach_timeout", o.approach_timeout},
-          {"ascent_speed", o.ascent_speed},
-          {"ascent_distance", o.ascent_distance},
-          {"max_descent", o.max_descent},
-          {"force_limit", o.force_limit},
-          {"sensor_timeout", o.sensor_timeout},
-          {"settle_time", o.settle_time}};
+  json j = {{"strategy", ToString(o.strategy)},
+            {"approach_deg", approach},
+            {"ironing_seed_deg", Array<6>(o.ironing_seed_deg)},
+            {"contact_threshold", Array<6>(o.contact_threshold)},
+            {"contact_rule", o.contact_rule == ControllerOptions::ContactRule::kAny ? "any" : "all"}};
+  ControllerNumbers(o, [&](const char* name, const auto& v) { j[name] = v; });
+  return j;
 }
 
 ControllerOptions ControllerOptionsFromJson(const json& j) {
@@ -130,13 +138,8 @@ ControllerOptions ControllerOptionsFromJson(const json& j) {
     o.approach_deg.clear();
     for (const json& w : a) o.approach_deg.push_back(Vector<6>(w, "approach_deg"));
   }
-  Optional(j, "approach_joint_speed", &o.approach_joint_speed);
-  Optional(j, "approach_height", &o.approach_height);
-  Optional(j, "tool_yaw_deg", &o.tool_yaw_deg);
   if (j.contains("ironing_seed_deg"))
     o.ironing_seed_deg = Vector<6>(j.at("ironing_seed_deg"), "ironing_seed_deg");
-  Optional(j, "tare_time", &o.tare_time);
-  Optional(j, "descent_speed", &o.descent_speed);
   if (j.contains("contact_threshold"))
     o.contact_threshold = Vector<6>(j.at("contact_threshold"), "contact_threshold");
   if (j.contains("contact_rule")) {
@@ -146,20 +149,7 @@ ControllerOptions ControllerOptionsFromJson(const json& j) {
     o.contact_rule = rule == "any" ? ControllerOptions::ContactRule::kAny
                                    : ControllerOptions::ContactRule::kAll;
   }
-  Optional(j, "tangential_speed", &o.tangential_speed);
-  Optional(j, "force_gain", &o.force_gain);
-  Optional(j, "max_vertical_speed", &o.max_vertical_speed);
-  Optional(j, "orientation_gain", &o.orientation_gain);
-  Optional(j, "waypoint_tolerance", &o.waypoint_tolerance);
-  Optional(j, "waypoint_time_factor", &o.waypoint_time_factor);
-  Optional(j, "waypoint_time_margin", &o.waypoint_time_margin);
-  Optional(j, "approach_timeout", &o.approach_timeout);
-  Optional(j, "ascent_speed", &o.ascent_speed);
-  Optional(j, "ascent_distance", &o.ascent_distance);
-  Optional(j, "max_descent", &o.max_descent);
-  Optional(j, "force_limit", &o.force_limit);
-  Optional(j, "sensor_timeout", &o.sensor_timeout);
-  Optional(j, "settle_time", &o.settle_time);
+  ControllerNumbers(o, [&](const char* name, auto& v) { Optional(j, name, &v); });
   o.Check();
   return o;
 }
