@@ -55,6 +55,7 @@ PerceptionOptions OptionsFor(const std::string& descriptor, const Dataset& datas
   if (options.use_dataset_up && up) {
     p.plane.up = *up;
     p.plane.estimate_up = false;
+    p.plane.up_source = "dataset.json";
   }
   const auto& robot_from_scan = entry ? entry->robot_from_scan : dataset.robot_from_scan;
   if (robot_from_scan) p.robot_from_scan = *robot_from_scan;

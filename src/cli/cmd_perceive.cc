@@ -59,10 +59,10 @@ int RunPerceive(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
-  if (UpComesFromDataset(up, config, settings)) {
-    up = UpArgumentFrom(eval::ReadDataset(scan_path).scans.front(), "perceive");
-  }
-  const PerceptionOptions options = LoadPerceptionOptions(detector, config, settings, robot, up, threads);
+  const bool up_from_dataset = UpComesFromDataset(up, config, settings);
+  if (up_from_dataset) up = UpArgumentFrom(eval::ReadDataset(scan_path).scans.front(), "perceive");
+  PerceptionOptions options = LoadPerceptionOptions(detector, config, settings, robot, up, threads);
+  if (up_from_dataset && !options.plane.estimate_up) options.plane.up_source = "dataset.json";
   if (print_options) {
     std::printf("%s\n", ToJson(options).dump(2).c_str());
     return 0;
@@ -72,6 +72,7 @@ int RunPerceive(int argc, char** argv) {
   log::Progress("[perceive] load " + std::to_string(load_timer.Seconds()) + " s (" + std::to_string(scan.size()) +
                 " points, " + std::to_string(scan.dropped_nonfinite) + " non-finite dropped)");
   const PerceptionResult result = RunPerception(scan, options);
+  for (const std::string& w : result.warnings) log::Warning("[perceive] " + scan_path + ": " + w);
   WritePerceptionOutputs(outdir, scan, result, options);
   if (app.count("--figures")) {
 #ifdef IRONKIT_HAVE_RENDER

@@ -29,6 +29,10 @@ struct Scan {
   std::map<std::string, std::vector<double>> vertex_properties;
   // Triangles as input-vertex indices (may be empty; kinfu meshes are triangle soups).
   std::vector<std::array<std::uint32_t, 3>> faces;
+  // Where the sensor was, in the scan frame, when the file says so (PCD VIEWPOINT: its
+  // translation). Unset when the file is silent (PLY): the scan origin is then only a guess.
+  // The up-axis estimate (perception/up_axis.h) uses it to tell the board's top side.
+  std::optional<Eigen::Vector3f> sensor_origin;
 
   std::size_t size() const { return points.size(); }
   bool has_colors() const { return !colors.empty(); }

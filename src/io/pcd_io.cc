@@ -55,8 +55,8 @@ Scan ReadPcd(const std::string& path) {
   pcl::PCLPointCloud2 cloud;
   pcl::PCDReader reader;
   int rc = -1;
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
   try {
-    Eigen::Vector4f origin;
     Eigen::Quaternionf orientation;
     int version = 0;
     rc = reader.read(path, cloud, origin, orientation, version);
@@ -83,6 +83,7 @@ Scan ReadPcd(const std::string& path) {
   Scan scan;
   scan.source = path;
   scan.input_vertex_count = n;
+  if (origin.head<3>().allFinite()) scan.sensor_origin = origin.head<3>();  // VIEWPOINT tx ty tz
   std::vector<const pcl::PCLPointField*> extra;
   for (const auto& f : cloud.fields) {
     if (&f == fx || &f == fy || &f == fz || &f == frgb || &f == fnx || &f == fny || &f == fnz) continue;

@@ -1,6 +1,8 @@
 #include "perception/detector_height.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
@@ -67,6 +69,23 @@ cv::Mat ReliefImage(const cv::Mat& height_in, const cv::Mat& mask, double pixel_
   Smooth(relief, options.relief_smoothing, pixel_size);
   relief.setTo(std::numeric_limits<float>::quiet_NaN(), ~known);
   return relief;
+}
+
+double ReliefNoise(const cv::Mat& relief, const cv::Mat& mask) {
+  std::vector<float> v;
+  for (int y = 0; y < relief.rows; ++y)
+    for (int x = 0; x < relief.cols; ++x) {
+      const float r = relief.at<float>(y, x);
+      if (mask.at<std::uint8_t>(y, x) && std::isfinite(r)) v.push_back(r);
+    }
+  if (v.size() < 50) return 0.0;
+  const auto median = [](std::vector<float>& a) {
+    std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+    return a[a.size() / 2];
+  };
+  const float m = median(v);
+  for (float& r : v) r = std::abs(r - m);
+  return 1.4826 * median(v);
 }
 
 cv::Mat HysteresisRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const HeightDetectorOptions& options) {

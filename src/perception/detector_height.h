@@ -37,6 +37,11 @@ struct HeightDetectorOptions {
 cv::Mat ReliefImage(const cv::Mat& height, const cv::Mat& mask, double pixel_size,
                     const HeightDetectorOptions& options);
 
+// Robust noise of a relief image over mask (CV_8U): 1.4826 x the median absolute deviation
+// from the median, in m. Wrinkles cover a minority of a garment, so this measures the flat
+// cloth: sensor noise, fusion ripple, terry or knit texture. 0 when fewer than 50 pixels.
+double ReliefNoise(const cv::Mat& relief, const cv::Mat& mask);
+
 // Wrinkle region (CV_8U 0/255) from a relief image, inside inner_mask.
 cv::Mat HysteresisRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const HeightDetectorOptions& options);
 

@@ -11,7 +11,8 @@ NLOHMANN_JSON_SERIALIZE_ENUM(PlaneOptions::Choice, {{PlaneOptions::Choice::kHigh
 NLOHMANN_JSON_SERIALIZE_ENUM(SegmentationOptions::GarmentRule,
                              {{SegmentationOptions::GarmentRule::kHighestCentroid, "highest_centroid"},
                               {SegmentationOptions::GarmentRule::kCentralCentroid, "central_centroid"},
-                              {SegmentationOptions::GarmentRule::kSmallest, "smallest"}})
+                              {SegmentationOptions::GarmentRule::kSmallest, "smallest"},
+                              {SegmentationOptions::GarmentRule::kProudOfCover, "proud_of_cover"}})
 NLOHMANN_JSON_SERIALIZE_ENUM(SegmentationOptions::Features,
                              {{SegmentationOptions::Features::kPaper, "paper"},
                               {SegmentationOptions::Features::kColourHeight, "colour_height"}})
@@ -28,6 +29,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("detector", o.detector);
   f("threads", o.threads);
   f("max_garment_height", o.max_garment_height);
+  f("max_object_height", o.max_object_height);
   f("plane.distance_threshold", o.plane.distance_threshold);
   f("plane.up", o.plane.up);
   f("plane.estimate_up", o.plane.estimate_up);
@@ -37,10 +39,14 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("plane.min_inliers", o.plane.min_inliers);
   f("plane.min_inlier_fraction", o.plane.min_inlier_fraction);
   f("plane.same_surface_distance", o.plane.same_surface_distance);
+  f("plane.min_board_area", o.plane.min_board_area);
+  f("plane.min_board_width", o.plane.min_board_width);
   f("plane.max_iterations", o.plane.max_iterations);
   f("plane.voxel_size", o.plane.voxel_size);
   f("plane.choice", o.plane.choice);
   f("segmentation.clusters", o.segmentation.clusters);
+  f("segmentation.min_garment_thickness", o.segmentation.min_garment_thickness);
+  f("segmentation.min_cluster_share", o.segmentation.min_cluster_share);
   f("segmentation.spatial_weight", o.segmentation.spatial_weight);
   f("segmentation.colour_weight", o.segmentation.colour_weight);
   f("segmentation.hue_as_circle", o.segmentation.hue_as_circle);
@@ -82,6 +88,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("region.upper_threshold", o.region.upper_threshold);
   f("region.min_blob_area_m2", o.region.min_blob_area_m2);
   f("region.min_blob_relief", o.region.min_blob_relief);
+  f("region.noise_factor", o.region.noise_factor);
   f("path.authors_start_end", o.path.authors_start_end);
 }
 

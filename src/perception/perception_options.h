@@ -56,6 +56,12 @@ struct RegionOptions {
   // their wrinkleness is exactly 0 whatever the descriptor's normalisation does; 4 mm is the
   // noise-safe seed height measured on datasets/tune. 0 = the paper's behaviour.
   double min_blob_relief = 0.004;  // m
+  // Not in the paper: the no-wrinkle decisions adapt to the scan's own relief noise (sensor
+  // noise, fusion ripple, terry texture; ReliefNoise over the inner mask). The relief gate
+  // and the height detector's seed become max(their value, noise_factor x noise), so a noisy
+  // single frame or a towel does not seed dozens of specks, while a KinectFusion scan
+  // (noise well under 1 mm) keeps the fixed values. 0 = fixed thresholds.
+  double noise_factor = 4.0;
   // Authors: only the largest blob, filled, is kept for the skeleton; the region used for
   // wrinkleness keeps all blobs either way.
   void Check() const;
@@ -83,6 +89,11 @@ struct PerceptionOptions {
   // Height above the board plane up to which points are garment candidates (wrinkles are
   // taller than the RANSAC threshold; anything higher is not cloth on the board).
   double max_garment_height = 0.10;
+  // Not in the paper: top-view cells (1 cm) of the board's outline with anything between
+  // max_garment_height and this height above them are not garment, nor are their neighbours:
+  // an iron or a bottle standing on the board, a wall at its back edge, furniture reaching
+  // over it. 2 m: a room's height above the board.
+  double max_object_height = 2.0;
   std::optional<Eigen::Isometry3d> robot_from_scan;
   int threads = 0;
   void Check() const;

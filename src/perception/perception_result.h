@@ -24,6 +24,26 @@ struct PerceptionResult {
   std::string detector;  // "wild", "rsd", ...
 
   Eigen::Vector3d up_scan = Eigen::Vector3d::UnitZ();  // the up axis used (given or estimated)
+  // Where up_scan came from: "option", "dataset.json", or the deciding evidence of the
+  // estimate ("normals", "viewpoint", "occlusion", "sensor_at_origin", "z_up_prior", "fallback").
+  std::string up_source = "option";
+  struct UpVote {
+    std::string source;
+    Eigen::Vector3d up;
+    double strength;
+    bool decisive;
+  };
+  std::vector<UpVote> up_evidence;  // every evidence the estimate measured (empty when given)
+  // Named warnings for tools and readers: evidence disagreeing on the up axis, an unsure
+  // garment/board separation, ... One line each, also printed on stderr by the CLI.
+  std::vector<std::string> warnings;
+  std::size_t excluded_tall_points = 0;
+  double garment_lift = 0.0;  // m, garment clusters' median height above the cover's
+  // Relief noise of the flat cloth (m, ReliefNoise) and the no-wrinkle thresholds it set
+  // (RegionOptions::noise_factor); 0 when the relief was not computed.
+  double relief_noise = 0.0;
+  double effective_seed_height = 0.0;
+  double effective_min_blob_relief = 0.0;  // candidates dropped under tall objects / walls
   // Board plane a x + b y + c z + d = 0 in the scan frame, normal pointing "up".
   Eigen::Vector4d plane_scan = Eigen::Vector4d::Zero();
   std::vector<std::uint32_t> plane_inliers;  // indices into Scan::points
@@ -56,6 +76,7 @@ struct PerceptionResult {
 
   double wrinkleness = 0.0;   // garment points flagged wrinkle / garment points (eq. 8)
   int wrinkle_pixels = 0;
+  int wrinkle_blobs = 0;      // connected blobs of wrinkle_region
   std::vector<std::pair<std::string, double>> timings_s;  // stage -> seconds, in run order
 
   double Timing(const std::string& stage) const;

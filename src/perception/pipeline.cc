@@ -11,11 +11,13 @@
 #include "core/threads.h"
 #include "core/timer.h"
 #include "perception/board_frame.h"
+#include "perception/board_outline.h"
 #include "perception/detector_height.h"
 #include "perception/detectors.h"
 #include "perception/projection.h"
 #include "perception/region.h"
 #include "perception/skeleton_path.h"
+#include "perception/up_axis.h"
 
 namespace ironkit {
 
@@ -30,7 +32,9 @@ void PerceptionOptions::Check() const {
   projection.Check();
   region.Check();
   path.Check();
-  IRONKIT_CHECK_OPTION(max_garment_height > 0, "max_garment_height", max_garment_height, "> 0");
+  IRONKIT_CHECK_OPTION(max_garment_height > 0 && std::isfinite(max_garment_height), "max_garment_height", max_garment_height, "> 0");
+  IRONKIT_CHECK_OPTION(max_object_height > max_garment_height && std::isfinite(max_object_height), "max_object_height",
+                       max_object_height, "> max_garment_height");
   IRONKIT_CHECK_OPTION(threads >= 0, "threads", threads, ">= 0 (0 = all cores)");
 }
 
@@ -54,30 +58,6 @@ class StageClock {
   double total_ = 0;
 };
 
-// Points that may be garment: within the plane's inlier band, or up to max_height above it,
-// over the board's footprint (1 cm cells occupied by plane inliers). Wrinkles rise above the
-// RANSAC band, so the inliers alone would cut their crests off.
-std::vector<std::uint32_t> GarmentCandidates(const std::vector<Vec3f>& points_board,
-                                             const std::vector<std::uint32_t>& inliers,
-                                             double min_height, double max_height) {
-  constexpr double kCell = 0.01;
-  const auto key = [](double x, double y) {
-    const auto ix = static_cast<long long>(std::floor(x / kCell));
-    const auto iy = static_cast<long long>(std::floor(y / kCell));
-    return (ix << 32) ^ (iy & 0xffffffffLL);
-  };
-  std::unordered_set<long long> footprint;
-  footprint.reserve(inliers.size() / 4 + 16);
-  for (std::uint32_t i : inliers) footprint.insert(key(points_board[i].x(), points_board[i].y()));
-  std::vector<std::uint32_t> out;
-  for (std::size_t i = 0; i < points_board.size(); ++i) {
-    const Vec3f& p = points_board[i];
-    if (p.z() < min_height || p.z() > max_height) continue;
-    if (footprint.count(key(p.x(), p.y()))) out.push_back(static_cast<std::uint32_t>(i));
-  }
-  return out;
-}
-
 }  // namespace
 
 PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& options_in) {
@@ -94,7 +74,16 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   StageClock clock(result);
   IRONKIT_CHECK(!scan.points.empty(), "scan '", scan.source, "' has no points");
 
-  // 1. Board plane.
+  // 1. Up axis (given, or from the scan's evidence) and the board plane.
+  result.up_source = options.plane.up_source;
+  if (options.plane.estimate_up) {
+    const UpAxisResult up = EstimateUpFromEvidence(scan, options.plane);
+    options.plane.up = up.up;
+    options.plane.estimate_up = false;
+    result.up_source = up.source;
+    for (const UpEvidence& e : up.evidence) result.up_evidence.push_back({e.source, e.up, e.strength, e.decisive});
+    for (const std::string& w : up.warnings) result.warnings.push_back(w);
+  }
   const PlaneResult plane = FindBoardPlane(scan.points, options.plane);
   clock.Stage("plane");
   result.up_scan = plane.up;
@@ -103,7 +92,7 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
     std::ostringstream message;
     message << std::setprecision(3) << "no plane with |n.up| >= " << options.plane.min_up_alignment
             << " and >= " << options.plane.min_inliers << " inliers (up = " << plane.up.x() << ","
-            << plane.up.y() << "," << plane.up.z() << (options.plane.estimate_up ? ", estimated" : "")
+            << plane.up.y() << "," << plane.up.z() << ", from " << result.up_source
             << "; try --up)";
     result.message = message.str();
     clock.Finish();
@@ -116,12 +105,25 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
 
   // 2. Garment segmentation.
   const std::vector<Vec3f> points_board = Transform(board_from_scan, scan.points);
+  std::vector<Eigen::Vector2f> inliers_xy;
+  inliers_xy.reserve(plane.inliers.size());
+  for (std::uint32_t i : plane.inliers) inliers_xy.push_back(points_board[i].head<2>());
+  const Outline outline = MakeOutline(inliers_xy, OutlineOptions());
   const std::vector<std::uint32_t> candidates =
-      GarmentCandidates(points_board, plane.inliers, options.segmentation.min_height, options.max_garment_height);
+      GarmentCandidates(points_board, outline, options.segmentation.min_height, options.max_garment_height,
+                        options.max_object_height, &result.excluded_tall_points);
   std::vector<Rgb> grey;
-  if (!scan.has_colors()) grey.assign(scan.size(), Rgb{128, 128, 128});
+  SegmentationOptions segmentation = options.segmentation;
+  if (!scan.has_colors()) {
+    // Depth only: height is the one feature, and more than two clusters would slice the
+    // cover's own noise into height levels.
+    grey.assign(scan.size(), Rgb{128, 128, 128});
+    segmentation.clusters = 2;
+  }
   const SegmentationResult seg =
-      SegmentGarment(points_board, scan.has_colors() ? scan.colors : grey, candidates, options.segmentation);
+      SegmentGarment(points_board, scan.has_colors() ? scan.colors : grey, candidates, segmentation);
+  for (const std::string& w : seg.warnings) result.warnings.push_back(w);
+  result.garment_lift = seg.garment_lift;
   clock.Stage("segmentation");
   result.colour_separation = seg.colour_separation;
   result.colour_distance = seg.colour_distance;
@@ -167,8 +169,16 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   Region region = ExtractWrinkleRegion(projection.values, projection.mask, grid.pixel_size, options.region);
   // The cloth's relief, computed once: the "height" detector's input and the shared
   // no-wrinkle decision's measure.
-  if (detector.region || options.region.min_blob_relief > 0)
+  if (detector.region || options.region.min_blob_relief > 0) {
     result.relief_image = ReliefImage(projection.height, projection.mask, grid.pixel_size, options.height);
+    result.relief_noise = ReliefNoise(result.relief_image, region.inner_mask);
+    const double noise_floor = options.region.noise_factor * result.relief_noise;
+    options.height.seed_height = std::max(options.height.seed_height, noise_floor);
+    if (options.region.min_blob_relief > 0)
+      options.region.min_blob_relief = std::max(options.region.min_blob_relief, noise_floor);
+    result.effective_seed_height = options.height.seed_height;
+    result.effective_min_blob_relief = options.region.min_blob_relief;
+  }
   if (detector.region) {
     cv::Mat shown;
     const cv::Mat raw = detector.region(
@@ -192,6 +202,7 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   result.normalized_image = region.normalized;
   result.wrinkle_region = region.region;
   result.wrinkle_pixels = cv::countNonZero(region.region);
+  result.wrinkle_blobs = region.blobs;
   result.garment_wrinkle.assign(result.garment.size(), 0);
   std::size_t flagged = 0;
   for (std::size_t i = 0; i < result.garment.size(); ++i) {

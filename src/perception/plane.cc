@@ -9,7 +9,9 @@
 #include <cmath>
 
 #include "core/check.h"
+#include "perception/board_outline.h"
 #include "perception/pcl_bridge.h"
+#include "perception/up_axis.h"
 
 namespace ironkit {
 
@@ -22,6 +24,8 @@ void PlaneOptions::Check() const {
   IRONKIT_CHECK_OPTION(min_inliers >= 3, "plane.min_inliers", min_inliers, ">= 3");
   IRONKIT_CHECK_OPTION(min_inlier_fraction >= 0 && min_inlier_fraction < 1, "plane.min_inlier_fraction", min_inlier_fraction, "in [0, 1)");
   IRONKIT_CHECK_OPTION(same_surface_distance >= 0, "plane.same_surface_distance", same_surface_distance, ">= 0");
+  IRONKIT_CHECK_OPTION(min_board_area >= 0 && std::isfinite(min_board_area), "plane.min_board_area", min_board_area, ">= 0 m^2");
+  IRONKIT_CHECK_OPTION(min_board_width >= 0 && std::isfinite(min_board_width), "plane.min_board_width", min_board_width, ">= 0 m");
   IRONKIT_CHECK_OPTION(max_iterations >= 1, "plane.max_iterations", max_iterations, ">= 1");
   IRONKIT_CHECK_OPTION(voxel_size >= 0, "plane.voxel_size", voxel_size, ">= 0 (0 = no downsampling)");
 }
@@ -56,36 +60,48 @@ void ConfigureRansac(pcl::SacModel model, const PlaneOptions& options,
   seg->setMaxIterations(options.max_iterations);
 }
 
-// EstimateUpAxis on the RANSAC cloud `work` of a scan of full_size points.
-Eigen::Vector3d EstimateUpAxisOn(const pcl::PointCloud<pcl::PointXYZ>::Ptr& work, std::size_t full_size,
-                                 const PlaneOptions& options) {
-  const Eigen::Vector3d fallback = options.up.normalized();
-  if (work->size() < 3) return fallback;
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
-  ConfigureRansac(pcl::SACMODEL_PLANE, options, &seg);
-  seg.setInputCloud(work);
-  pcl::ModelCoefficients coeffs;
-  pcl::PointIndices inliers;
-  seg.segment(inliers, coeffs);
-  if (coeffs.values.size() != 4 ||
-      inliers.indices.size() < static_cast<std::size_t>(MinInliersOn(*work, full_size, options))) {
-    return fallback;
-  }
-  Eigen::Vector3d n(coeffs.values[0], coeffs.values[1], coeffs.values[2]);
-  if (n.norm() < 1e-9) return fallback;
-  n.normalize();
-  if (std::abs(n.z()) >= 0.9) return n.z() > 0 ? n : Eigen::Vector3d(-n);
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (int i : inliers.indices) centroid += (*work)[i].getVector3fMap().cast<double>();
-  centroid /= static_cast<double>(inliers.indices.size());
-  return n.dot(-centroid) >= 0 ? n : Eigen::Vector3d(-n);
-}
-
 }  // namespace
 
-Eigen::Vector3d EstimateUpAxis(const std::vector<Vec3f>& points, const PlaneOptions& options) {
+std::vector<ExtractedPlane> ExtractPlanes(const std::vector<Vec3f>& points, const PlaneOptions& options,
+                                          std::vector<Vec3f>* sample) {
   options.Check();
-  return EstimateUpAxisOn(RansacCloud(points, options), points.size(), options);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr remaining = RansacCloud(points, options);
+  if (sample) {
+    sample->clear();
+    sample->reserve(remaining->size());
+    for (const auto& p : *remaining) sample->push_back(p.getVector3fMap());
+  }
+  const int min_inliers = MinInliersOn(*remaining, points.size(), options);
+  const std::size_t stop_below = static_cast<std::size_t>(options.stop_remaining_fraction * remaining->size());
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  ConfigureRansac(pcl::SACMODEL_PLANE, options, &seg);
+  std::vector<ExtractedPlane> planes;
+  for (int iter = 0; iter < options.max_planes && remaining->size() > std::max<std::size_t>(stop_below, 3); ++iter) {
+    pcl::ModelCoefficients coeffs;
+    pcl::PointIndices inliers;
+    seg.setInputCloud(remaining);
+    seg.segment(inliers, coeffs);
+    if (inliers.indices.size() < static_cast<std::size_t>(min_inliers) || coeffs.values.size() != 4) break;
+    Eigen::Vector4d plane(coeffs.values[0], coeffs.values[1], coeffs.values[2], coeffs.values[3]);
+    const double norm = plane.head<3>().norm();
+    if (!(norm > 1e-9)) break;
+    plane /= norm;
+    ExtractedPlane found;
+    found.normal = plane.head<3>();
+    found.offset = plane[3];
+    std::vector<char> is_inlier(remaining->size(), 0);
+    for (int i : inliers.indices) {
+      is_inlier[i] = 1;
+      found.inliers.push_back((*remaining)[i].getVector3fMap());
+    }
+    planes.push_back(std::move(found));
+    pcl::PointCloud<pcl::PointXYZ>::Ptr next(new pcl::PointCloud<pcl::PointXYZ>);
+    next->reserve(remaining->size() - inliers.indices.size());
+    for (std::size_t i = 0; i < remaining->size(); ++i)
+      if (!is_inlier[i]) next->push_back((*remaining)[i]);
+    remaining = next;
+  }
+  return planes;
 }
 
 PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions& options) {
@@ -93,7 +109,7 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
   PlaneResult result;
   const auto work = RansacCloud(points, options);
   const Eigen::Vector3d up =
-      options.estimate_up ? EstimateUpAxisOn(work, points.size(), options) : options.up.normalized();
+      options.estimate_up ? EstimateUpFromEvidence(MakeScan(points), options).up : options.up.normalized();
   result.up = up;
   const int min_inliers_work = MinInliersOn(*work, points.size(), options);
 
@@ -109,6 +125,8 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
   std::vector<Eigen::Vector4d> candidates;
   std::vector<std::size_t> support;
   std::vector<Eigen::Vector3d> centroid;
+  std::vector<char> board_shaped;
+  const Eigen::Vector3d axis_u = up.unitOrthogonal(), axis_v = up.cross(axis_u);
   pcl::PointCloud<pcl::PointXYZ>::Ptr remaining = work;
   for (int iter = 0; iter < options.max_planes && remaining->size() > std::max<std::size_t>(stop_below, 3); ++iter) {
     pcl::ModelCoefficients coeffs;
@@ -127,6 +145,16 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (int i : inliers.indices) c += (*remaining)[i].getVector3fMap().cast<double>();
       centroid.push_back(c / static_cast<double>(inliers.indices.size()));
+      std::vector<Eigen::Vector2f> xy;
+      xy.reserve(inliers.indices.size());
+      for (int i : inliers.indices) {
+        const Eigen::Vector3d p = (*remaining)[i].getVector3fMap().cast<double>();
+        xy.emplace_back(static_cast<float>(axis_u.dot(p)), static_cast<float>(axis_v.dot(p)));
+      }
+      OutlineOptions outline_options;
+      outline_options.cell = std::max(0.01, options.voxel_size);
+      const Outline outline = MakeOutline(xy, outline_options);
+      board_shaped.push_back(outline.area_m2 >= options.min_board_area && outline.short_side >= options.min_board_width);
     }
     // Remove this plane's inliers and look for the next one.
     pcl::PointCloud<pcl::PointXYZ>::Ptr next(new pcl::PointCloud<pcl::PointXYZ>);
@@ -146,11 +174,18 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
     return std::abs(candidates[plane].head<3>().dot(centroid[point]) + candidates[plane][3]);
   };
   std::vector<char> shadowed(candidates.size(), 0);
+  // Shape prior: only board-shaped planes compete, unless none is.
+  if (std::any_of(board_shaped.begin(), board_shaped.end(), [](char b) { return b != 0; }))
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+      if (!board_shaped[i]) shadowed[i] = 1, ++result.rejected_by_shape;
   for (std::size_t i = 0; i < candidates.size(); ++i)
     for (std::size_t j = 0; j < candidates.size(); ++j)
       if (i != j && support[j] > support[i] && distance(j, i) < options.same_surface_distance)
         shadowed[i] = 1;
-  std::size_t best = std::max_element(support.begin(), support.end()) - support.begin();
+  std::size_t best = candidates.size();
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    if (!shadowed[i] && (best == candidates.size() || support[i] > support[best])) best = i;
+  if (best == candidates.size()) best = std::max_element(support.begin(), support.end()) - support.begin();
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     if (shadowed[i]) continue;
     const bool better = options.choice == PlaneOptions::Choice::kHighestAlongUp

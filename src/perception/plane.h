@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/scan.h"
@@ -15,9 +16,12 @@ struct PlaneOptions {
   // Up axis in the scan frame (KinectFusion output is in the camera frame, so this is a
   // per-dataset setting). Normalised internally.
   Eigen::Vector3d up{0.0, 0.0, 1.0};
-  // Not in the paper: true = ignore `up` and estimate it from the scan (EstimateUpAxis), for
-  // scans whose frame is unknown. The CLI uses it when neither --up nor a dataset.json says.
+  // Not in the paper: true = ignore `up` and estimate it from the evidence the scan carries
+  // (perception/up_axis.h: normals, viewpoint, occlusion, sensor side), for scans whose frame
+  // is unknown. The CLI uses it when neither --up nor a dataset.json says.
   bool estimate_up = false;
+  // Where `up` came from when it is given ("option", "dataset.json"); recorded in result.json.
+  std::string up_source = "option";
   // A candidate plane's normal n must satisfy |n . up| >= min_up_alignment (authors: 0.9).
   double min_up_alignment = 0.9;
   // Planes are extracted repeatedly until fewer than this fraction of the points remain or
@@ -37,6 +41,13 @@ struct PlaneOptions {
   // board was removed, lies a few mm above the board and would win the highest-plane rule);
   // only the better supported one stays a candidate.
   double same_surface_distance = 0.05;  // m
+  // Not in the paper: the surface a garment lies on is an ironing board (about 0.3-0.5 m by
+  // 1-1.5 m) or a table, not a box top, a shelf or a stool. Aligned planes whose outline (the
+  // connected region of their inliers, perception/board_outline.h) is smaller than this area
+  // or narrower than this width are not candidates (unless no plane passes: then all are).
+  // 0 = the paper (any aligned plane).
+  double min_board_area = 0.12;   // m^2
+  double min_board_width = 0.22;  // m, short side of the outline's minimum-area rectangle
   int max_iterations = 1000;  // RANSAC iterations per extracted plane
   // RANSAC runs on a voxel-downsampled copy (authors: 1 cm) for speed; the final inliers are
   // taken on the full cloud with distance_threshold.
@@ -54,16 +65,22 @@ struct PlaneResult {
   Eigen::Vector4d coefficients = Eigen::Vector4d::Zero();  // unit normal with n . up > 0
   std::vector<std::uint32_t> inliers;  // indices into points within distance_threshold
   int candidates = 0;                  // planes extracted before choosing
+  int rejected_by_shape = 0;           // aligned planes too small or narrow to carry a garment
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // the up axis used (unit)
 };
 
 PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions& options);
 
-// Up axis of a scan from its largest plane (RANSAC, distance_threshold, on the voxel grid of
-// options): a household scan's largest plane is the board or the floor, both horizontal.
-// Sign: in a frame that is already z-up (|n.z| >= 0.9) the one with n.z > 0; otherwise the
-// side facing the scan origin, i.e. the sensor of a camera-frame (KinectFusion) scan, which
-// looks down at the board. Returns options.up when no plane of min_inliers is found.
-Eigen::Vector3d EstimateUpAxis(const std::vector<Vec3f>& points, const PlaneOptions& options);
+// A plane found by repeated RANSAC on the voxel-downsampled cloud (options.voxel_size).
+struct ExtractedPlane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit; sign as RANSAC returned it
+  double offset = 0.0;                                 // normal . p + offset = 0
+  std::vector<Vec3f> inliers;                          // downsampled inlier points
+};
+
+// Up to options.max_planes planes of any orientation, largest first, each with at least the
+// inlier floor of FindBoardPlane. `sample` receives the downsampled cloud they were found in.
+std::vector<ExtractedPlane> ExtractPlanes(const std::vector<Vec3f>& points, const PlaneOptions& options,
+                                          std::vector<Vec3f>* sample);
 
 }  // namespace ironkit

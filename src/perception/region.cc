@@ -15,6 +15,7 @@ void RegionOptions::Check() const {
                        "< region.upper_threshold");
   IRONKIT_CHECK_OPTION(min_normalization_span >= 0, "region.min_normalization_span", min_normalization_span, ">= 0");
   IRONKIT_CHECK_OPTION(min_blob_relief >= 0, "region.min_blob_relief", min_blob_relief, ">= 0");
+  IRONKIT_CHECK_OPTION(noise_factor >= 0 && std::isfinite(noise_factor), "region.noise_factor", noise_factor, ">= 0 (0 = fixed thresholds)");
   IRONKIT_CHECK_OPTION(min_blob_area_m2 >= 0, "region.min_blob_area_m2", min_blob_area_m2, ">= 0");
 }
 

@@ -49,12 +49,25 @@ json ToJson(const PerceptionResult& r, const Scan& scan, const PerceptionOptions
   j["detector"] = r.detector;
   j["plane"] = {r.plane_scan[0], r.plane_scan[1], r.plane_scan[2], r.plane_scan[3]};
   j["up"] = {r.up_scan.x(), r.up_scan.y(), r.up_scan.z()};
+  j["up_source"] = r.up_source;
+  json evidence = json::array();
+  for (const auto& e : r.up_evidence)
+    evidence.push_back({{"source", e.source}, {"up", {e.up.x(), e.up.y(), e.up.z()}}, {"strength", e.strength},
+                        {"decisive", e.decisive}});
+  j["up_evidence"] = evidence;
+  j["warnings"] = r.warnings;
+  j["excluded_tall_points"] = r.excluded_tall_points;
+  j["garment_lift"] = r.garment_lift;
+  j["relief_noise"] = r.relief_noise;
+  j["effective_seed_height"] = r.effective_seed_height;
+  j["effective_min_blob_relief"] = r.effective_min_blob_relief;
   j["plane_inliers"] = r.plane_inliers.size();
   j["garment_points"] = r.garment.size();
   j["colour_separation"] = r.colour_separation;
   j["colour_distance"] = r.colour_distance;
   j["wrinkleness"] = r.wrinkleness;
   j["wrinkle_pixels"] = r.wrinkle_pixels;
+  j["wrinkle_blobs"] = r.wrinkle_blobs;
   j["grid"] = r.grid.cols > 0 ? ToJson(r.grid) : json(nullptr);
   json px = json::array();
   for (const auto& p : r.path_pixels) px.push_back({p.x(), p.y()});

@@ -29,9 +29,13 @@ void SegmentationOptions::Check() const {
                        "segmentation.cluster_tolerance_spacing_factor", cluster_tolerance_spacing_factor,
                        ">= 0 (0 = the paper's fixed tolerance)");
   IRONKIT_CHECK_OPTION(min_cluster_size >= 1, "segmentation.min_cluster_size", min_cluster_size, ">= 1");
+  IRONKIT_CHECK_OPTION(min_garment_thickness >= 0 && std::isfinite(min_garment_thickness), "segmentation.min_garment_thickness", min_garment_thickness, ">= 0 m");
+  IRONKIT_CHECK_OPTION(min_cluster_share >= 0 && min_cluster_share < 1, "segmentation.min_cluster_share", min_cluster_share, "in [0, 1)");
 }
 
 namespace {
+
+using GarmentRule = SegmentationOptions::GarmentRule;
 
 // Mean spacing of points on a roughly horizontal surface: sqrt(covered area / count), the
 // area counted as the occupied 1 cm top-view cells (border cells count whole, so this errs
@@ -89,6 +93,112 @@ std::vector<std::uint32_t> FillMaskHoles(const std::vector<Vec3f>& points_board,
   }
   std::sort(out.begin(), out.end());
   return out;
+}
+
+
+constexpr int kNoLevel = -(1 << 29);
+
+// Height level of each k-means cluster relative to its neighbours on the board: along every
+// boundary between two clusters (1 cm top-view cells of either majority) the median height
+// step says whether one lies on the other (a step of at least min_garment_thickness) or both
+// are one surface (a lit and a shaded part of the cover, two colours of a print). Levels
+// spread from the largest cluster over the boundaries, most supported first. A local step is
+// immune to the slow height drift of a real sensor (depth distortion, a sagging board) that
+// fools a comparison of whole-cluster heights. kNoLevel: a cluster touching no other.
+std::vector<int> ClusterLevels(const std::vector<Vec3f>& points_board, const std::vector<std::uint32_t>& candidates,
+                               const std::vector<int>& labels, const SegmentationOptions& options) {
+  const int k = options.clusters;
+  std::vector<int> level(k, kNoLevel);
+  constexpr double kCell = 0.01;
+  float xmin = 1e30f, ymin = 1e30f, xmax = -1e30f, ymax = -1e30f;
+  for (std::uint32_t i : candidates) {
+    xmin = std::min(xmin, points_board[i].x()), xmax = std::max(xmax, points_board[i].x());
+    ymin = std::min(ymin, points_board[i].y()), ymax = std::max(ymax, points_board[i].y());
+  }
+  const double cols_d = (xmax - xmin) / kCell + 1, rows_d = (ymax - ymin) / kCell + 1;
+  if (candidates.empty() || cols_d * rows_d > 2e7) return level;
+  const int cols = static_cast<int>(cols_d), rows = static_cast<int>(rows_d);
+  // Per cell and cluster: count and height sum.
+  std::vector<std::uint32_t> n(static_cast<std::size_t>(cols) * rows * k, 0);
+  std::vector<float> sum(n.size(), 0.0f);
+  for (std::size_t r = 0; r < candidates.size(); ++r) {
+    const Vec3f& p = points_board[candidates[r]];
+    const int cx = static_cast<int>((p.x() - xmin) / kCell), cy = static_cast<int>((p.y() - ymin) / kCell);
+    const std::size_t at = (static_cast<std::size_t>(cy) * cols + cx) * k + labels[r];
+    ++n[at];
+    sum[at] += std::clamp(p.z(), -0.02f, static_cast<float>(options.height_cap) * 4);
+  }
+  std::vector<int> major(static_cast<std::size_t>(cols) * rows, -1);
+  std::vector<float> height(major.size(), 0.0f);
+  for (std::size_t cell = 0; cell < major.size(); ++cell) {
+    std::uint32_t best = 0;
+    for (int c = 0; c < k; ++c)
+      if (n[cell * k + c] > best) best = n[cell * k + c], major[cell] = c;
+    if (best > 0) height[cell] = sum[cell * k + major[cell]] / static_cast<float>(best);
+  }
+  // Height steps across boundaries, per ordered pair (a < b): h(b) - h(a).
+  std::vector<std::vector<float>> steps(static_cast<std::size_t>(k) * k);
+  const auto visit = [&](std::size_t a, std::size_t b) {
+    const int ca = major[a], cb = major[b];
+    if (ca < 0 || cb < 0 || ca == cb) return;
+    if (ca < cb) steps[ca * k + cb].push_back(height[b] - height[a]);
+    else steps[cb * k + ca].push_back(height[a] - height[b]);
+  };
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      const std::size_t cell = static_cast<std::size_t>(y) * cols + x;
+      if (x + 1 < cols) visit(cell, cell + 1);
+      if (y + 1 < rows) visit(cell, cell + cols);
+    }
+  struct Edge {
+    int a, b, step;  // step of b over a: -1, 0, +1
+    std::size_t support;
+    double median;
+  };
+  // Clusters under min_cluster_share (the board's rounded edge, a crest, specks) take no level:
+  // a sliver below the board's plane must not become "the cover" under everything else.
+  std::vector<std::size_t> size(k, 0);
+  for (int label : labels) ++size[label];
+  const auto substantial = [&](int c) {
+    return static_cast<double>(size[c]) >= options.min_cluster_share * static_cast<double>(labels.size());
+  };
+  std::vector<Edge> edges;
+  for (int a = 0; a < k; ++a)
+    for (int b = a + 1; b < k; ++b) {
+      if (!substantial(a) || !substantial(b)) continue;
+      auto& v = steps[a * k + b];
+      if (v.size() < 10) continue;  // too short a boundary to measure a step on
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      const double median = v[v.size() / 2];
+      const int step = median >= options.min_garment_thickness ? 1 : median <= -options.min_garment_thickness ? -1 : 0;
+      edges.push_back({a, b, step, v.size(), median});
+    }
+  // Levels in {0, 1, 2} (cover, garment, garment on garment) that violate the least boundary
+  // support; k <= 6 clusters make at most 729 assignments. Ties: fewer clusters above level 0.
+  std::vector<char> touched(k, 0);
+  for (const Edge& e : edges) touched[e.a] = touched[e.b] = 1;
+  const int free_clusters = static_cast<int>(std::count(touched.begin(), touched.end(), 1));
+  if (free_clusters == 0 || k > 6) return level;
+  std::vector<int> assign(k, 0), best_assign;
+  std::pair<double, int> best_cost{1e300, 0};
+  int combos = 1;
+  for (int c = 0; c < k; ++c) combos *= 3;
+  for (int code = 0; code < combos; ++code) {
+    int rest = code, raised = 0;
+    for (int c = 0; c < k; ++c) assign[c] = rest % 3, rest /= 3, raised += assign[c] > 0 && touched[c];
+    double cost = 0;
+    for (const Edge& e : edges)
+      if (assign[e.b] - assign[e.a] != e.step) cost += static_cast<double>(e.support);
+    const std::pair<double, int> key{cost, raised};
+    if (key < best_cost) best_cost = key, best_assign = assign;
+  }
+  for (int c = 0; c < k; ++c)
+    if (touched[c]) level[c] = best_assign[c];
+  for (const Edge& e : edges)
+    log::Debug("[perceive]   clusters " + std::to_string(e.a) + "-" + std::to_string(e.b) + ": step " +
+               std::to_string(e.median) + " m over " + std::to_string(e.support) + " boundary cells");
+  for (int c = 0; c < k; ++c) log::Debug("[perceive]   cluster " + std::to_string(c) + " level " + std::to_string(level[c]));
+  return level;
 }
 
 }  // namespace
@@ -168,19 +278,58 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   all /= static_cast<double>(candidates.size());
   int garment = -1;
   double best = 0;
+  const GarmentRule rule = options.rule == GarmentRule::kProudOfCover && paper ? GarmentRule::kHighestCentroid
+                                                                               : options.rule;
   for (int c = 0; c < options.clusters; ++c) {
     if (count[c] == 0) continue;
     centroid[c] /= static_cast<double>(count[c]);
     double score = 0;
-    switch (options.rule) {
-      case SegmentationOptions::GarmentRule::kHighestCentroid: score = centroid[c].z(); break;
-      case SegmentationOptions::GarmentRule::kCentralCentroid: score = -(centroid[c] - all).head<2>().norm(); break;
-      case SegmentationOptions::GarmentRule::kSmallest: score = -static_cast<double>(count[c]); break;
+    switch (rule) {
+      case GarmentRule::kHighestCentroid: score = centroid[c].z(); break;
+      case GarmentRule::kCentralCentroid: score = -(centroid[c] - all).head<2>().norm(); break;
+      case GarmentRule::kSmallest: score = -static_cast<double>(count[c]); break;
+      case GarmentRule::kProudOfCover: score = static_cast<double>(count[c]); break;  // refined below
     }
     if (garment < 0 || score > best) {
       garment = c;
       best = score;
     }
+  }
+  result.garment_clusters.assign(options.clusters, 0);
+  if (rule == GarmentRule::kProudOfCover) {
+    const std::vector<int> level = ClusterLevels(points_board, candidates, clusters.labels, options);
+    int lowest = 1 << 30;
+    for (int c = 0; c < options.clusters; ++c)
+      if (count[c] > 0 && level[c] != kNoLevel) lowest = std::min(lowest, level[c]);
+    std::size_t largest = 0;
+    double garment_sum = 0, cover_sum = 0, garment_n = 0, cover_n = 0;
+    for (int c = 0; c < options.clusters; ++c) {
+      if (count[c] == 0 || level[c] == kNoLevel) continue;
+      const double h = centroid[c].z() * static_cast<double>(count[c]);
+      if (level[c] > lowest) {
+        result.garment_clusters[c] = 1;
+        garment_sum += h, garment_n += static_cast<double>(count[c]);
+        if (count[c] > largest) largest = count[c], garment = c;
+      } else {
+        cover_sum += h, cover_n += static_cast<double>(count[c]);
+      }
+    }
+    if (garment_n > 0 && cover_n > 0) {
+      result.garment_lift = garment_sum / garment_n - cover_sum / cover_n;
+    } else {
+      // Nothing stands proud (a garment thinner than the threshold, or no garment): the
+      // highest centroid, as the paper's rule would, and say so.
+      garment = -1;
+      for (int c = 0; c < options.clusters; ++c)
+        if (count[c] > 0 && (garment < 0 || centroid[c].z() > centroid[garment].z())) garment = c;
+      result.garment_clusters.assign(options.clusters, 0);
+      result.garment_clusters[garment] = 1;
+      result.warnings.push_back("segmentation unsure: no colour cluster stands " +
+                                std::to_string(options.min_garment_thickness * 1000) +
+                                " mm proud of its neighbours; the highest cluster was taken as the garment");
+    }
+  } else {
+    result.garment_clusters[garment] = 1;
   }
   result.garment_cluster = garment;
   {
@@ -190,7 +339,7 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     double cnt[2] = {0, 0};
     for (std::size_t r = 0; r < candidates.size(); ++r) {
       const Eigen::Vector3d c = HsvCone(colors[candidates[r]]);
-      const int g = clusters.labels[r] == garment ? 0 : 1;
+      const int g = result.garment_clusters[clusters.labels[r]] ? 0 : 1;
       sum[g] += c;
       sq[g] += c.cwiseProduct(c);
       cnt[g] += 1;
@@ -206,7 +355,7 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   if (result.colour_separation < options.min_colour_separation) return result;
   std::vector<std::uint32_t> members;
   for (std::size_t r = 0; r < candidates.size(); ++r)
-    if (clusters.labels[r] == garment) members.push_back(candidates[r]);
+    if (result.garment_clusters[clusters.labels[r]]) members.push_back(candidates[r]);
   result.point_spacing = TopViewSpacing(points_board, candidates);
   result.cluster_tolerance = std::max(
       options.cluster_tolerance, options.cluster_tolerance_spacing_factor * result.point_spacing);
@@ -236,7 +385,7 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
       int nearest = 0;
       for (int k = 1; k < options.clusters; ++k)
         if ((c - centre[k]).squaredNorm() < (c - centre[nearest]).squaredNorm()) nearest = k;
-      if (nearest == garment) grown.push_back(static_cast<std::uint32_t>(i));
+      if (result.garment_clusters[nearest]) grown.push_back(static_cast<std::uint32_t>(i));
     }
     if (grown.size() > result.garment.size()) {
       std::sort(grown.begin(), grown.end());

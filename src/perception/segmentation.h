@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/scan.h"
@@ -10,7 +11,10 @@
 namespace ironkit {
 
 struct SegmentationOptions {
-  int clusters = 2;  // paper: k = kG + kB = 2
+  // Paper: k = kG + kB = 2 (uniform garment, uniform cover). Default 4: a two-colour garment
+  // on a two-colour cover needs four clusters; kProudOfCover then labels each (features
+  // kColourHeight). The paper preset sets 2.
+  int clusters = 4;
   // Feature scaling: x, y, z are each min-max normalised to [0,1] over the candidates
   // (authors); h, s, v in [0,1]. colour_weight multiplies the hsv block (1 = unweighted,
   // authors). Hue wraps around: with hue_as_circle it becomes (cos, sin) * s, which keeps
@@ -25,8 +29,17 @@ struct SegmentationOptions {
   // centroid": kHighestCentroid = the cluster whose centroid is highest above the board
   // (the garment lies on the board); kCentralCentroid = centroid nearest the plane points'
   // centroid; kSmallest = fewer points (a rule that fails when the garment covers the board).
-  enum class GarmentRule { kHighestCentroid, kCentralCentroid, kSmallest } rule =
-      GarmentRule::kHighestCentroid;
+  // kProudOfCover (beyond the paper; kColourHeight only): the garment lies ON the cover, so
+  // every cluster whose median height stands at least min_garment_thickness above the lowest
+  // substantial cluster (the cover) is garment. With k > 2 clusters this keeps a striped or
+  // printed garment whole and a patterned cover out, with or without colour. When no cluster
+  // stands proud it falls back to kHighestCentroid and says so (a warning).
+  enum class GarmentRule { kHighestCentroid, kCentralCentroid, kSmallest, kProudOfCover } rule =
+      GarmentRule::kProudOfCover;
+  double min_garment_thickness = 0.001;  // m; cloth is 1-5 mm thick (synthetic 1.5-3 mm)
+  // Clusters smaller than this share of the candidates take no level (neither cover nor
+  // garment by themselves; the garment's hole filling and Euclidean cleanup decide them).
+  double min_cluster_share = 0.05;
   // Feature set. kPaper: (x, y, z, h, s, v) as above. kColourHeight (beyond the paper; see
   // issue 7's failure list: boards split on hue noise, spatial splits of large boards):
   // colour as the HSV cone (s cos h, s sin h, v), which gives greys no hue, plus the height
@@ -69,7 +82,10 @@ struct SegmentationOptions {
 struct SegmentationResult {
   std::vector<std::uint32_t> garment;  // indices into the input points, ascending
   std::vector<int> cluster_of;         // k-means cluster per candidate (diagnostics)
-  int garment_cluster = -1;
+  int garment_cluster = -1;            // the largest garment cluster
+  std::vector<char> garment_clusters;  // per cluster: labelled garment
+  double garment_lift = 0.0;           // m, median height of garment minus cover clusters
+  std::vector<std::string> warnings;   // unsure separations (see GarmentRule::kProudOfCover)
   std::size_t candidates = 0;
   double colour_separation = 0.0;  // see SegmentationOptions::min_colour_separation
   double colour_distance = 0.0;    // |mean colour difference| of the two sides, HSV cone units
