@@ -4,11 +4,19 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <mutex>
 
 namespace ironkit::log {
 namespace {
-std::atomic<int> g_level{static_cast<int>(Level::kInfo)};
+// IRONKIT_LOG_LEVEL=debug shows per-stage detail (e.g. the segmentation's cluster levels)
+// without a flag on every command.
+int InitialLevel() {
+  const char* env = std::getenv("IRONKIT_LOG_LEVEL");
+  return static_cast<int>(env && std::string(env) == "debug" ? Level::kDebug : Level::kInfo);
+}
+std::atomic<int> g_level{InitialLevel()};
 std::atomic<int> g_progress{-1};  // -1: decide from isatty
 std::mutex g_mutex;
 void Emit(Level level, const char* tag, const std::string& msg) {

@@ -303,10 +303,20 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
       if (count[c] > 0 && level[c] != kNoLevel) lowest = std::min(lowest, level[c]);
     std::size_t largest = 0;
     double garment_sum = 0, cover_sum = 0, garment_n = 0, cover_n = 0;
+    for (int c = 0; c < options.clusters; ++c)
+      if (count[c] > 0 && level[c] == lowest) cover_sum += centroid[c].z() * count[c], cover_n += count[c];
+    const bool cover_known = cover_n > 0;
+    const double cover_height = cover_known ? cover_sum / cover_n : 0.0;
+    cover_sum = cover_n = 0;
     for (int c = 0; c < options.clusters; ++c) {
-      if (count[c] == 0 || level[c] == kNoLevel) continue;
+      if (count[c] == 0) continue;
       const double h = centroid[c].z() * static_cast<double>(count[c]);
-      if (level[c] > lowest) {
+      // A cluster without a measurable boundary (a sliver, an island) is judged by its mean
+      // height against the cover's.
+      const bool raised = level[c] != kNoLevel ? level[c] > lowest
+                                                : cover_known &&
+                                                      centroid[c].z() - cover_height >= options.min_garment_thickness;
+      if (raised) {
         result.garment_clusters[c] = 1;
         garment_sum += h, garment_n += static_cast<double>(count[c]);
         if (count[c] > largest) largest = count[c], garment = c;
