@@ -120,22 +120,40 @@ std::vector<int> ClusterLevels(const std::vector<Vec3f>& points_board, const std
   const int cols = static_cast<int>(cols_d), rows = static_cast<int>(rows_d);
   // Per cell and cluster: count and height sum.
   std::vector<std::uint32_t> n(static_cast<std::size_t>(cols) * rows * k, 0);
-  std::vector<float> sum(n.size(), 0.0f);
+  std::vector<float> sum(n.size(), 0.0f), sum_sq(n.size(), 0.0f);
   for (std::size_t r = 0; r < candidates.size(); ++r) {
     const Vec3f& p = points_board[candidates[r]];
     const int cx = static_cast<int>((p.x() - xmin) / kCell), cy = static_cast<int>((p.y() - ymin) / kCell);
     const std::size_t at = (static_cast<std::size_t>(cy) * cols + cx) * k + labels[r];
     ++n[at];
-    sum[at] += std::clamp(p.z(), -0.02f, static_cast<float>(options.height_cap) * 4);
+    const float z = std::clamp(p.z(), -0.02f, 0.2f);  // a few wild points must not dominate a cell
+    sum[at] += z;
+    sum_sq[at] += z * z;
   }
   std::vector<int> major(static_cast<std::size_t>(cols) * rows, -1);
-  std::vector<float> height(major.size(), 0.0f);
+  std::vector<float> height(major.size(), 0.0f), spread;
   for (std::size_t cell = 0; cell < major.size(); ++cell) {
     std::uint32_t best = 0;
     for (int c = 0; c < k; ++c)
       if (n[cell * k + c] > best) best = n[cell * k + c], major[cell] = c;
-    if (best > 0) height[cell] = sum[cell * k + major[cell]] / static_cast<float>(best);
+    if (best == 0) continue;
+    const std::size_t at = cell * k + major[cell];
+    height[cell] = sum[at] / static_cast<float>(best);
+    if (best >= 4) spread.push_back(std::sqrt(std::max(0.0f, sum_sq[at] / best - height[cell] * height[cell])));
   }
+  // The step that counts: the cloth's thickness, or the sensor's per-point height noise
+  // (median spread within a cell) when larger: a real single frame has 1-2 mm of spread (uc3m
+  // frames), a KinectFusion mesh well under 0.5 mm, so its threshold stays at the cloth's 1 mm.
+  // Measured on uc3m towel01_1: lit and shaded parts of the table differ by 2.1 mm across the
+  // shading edge (a reflectance-dependent depth offset), the towel stands 3.6-4.7 mm proud;
+  // twice the noise (2.5 mm) separated those, but lost two low-contrast blanket frames, so the
+  // factor stays 1 and that towel frame keeps a shaded strip of table.
+  double point_noise = 0;
+  if (!spread.empty()) {
+    std::nth_element(spread.begin(), spread.begin() + spread.size() / 2, spread.end());
+    point_noise = spread[spread.size() / 2];
+  }
+  const double min_step = std::max(options.min_garment_thickness, point_noise);
   // Height steps across boundaries, per ordered pair (a < b): h(b) - h(a).
   std::vector<std::vector<float>> steps(static_cast<std::size_t>(k) * k);
   const auto visit = [&](std::size_t a, std::size_t b) {
@@ -170,7 +188,7 @@ std::vector<int> ClusterLevels(const std::vector<Vec3f>& points_board, const std
       if (v.size() < 10) continue;  // too short a boundary to measure a step on
       std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
       const double median = v[v.size() / 2];
-      const int step = median >= options.min_garment_thickness ? 1 : median <= -options.min_garment_thickness ? -1 : 0;
+      const int step = median >= min_step ? 1 : median <= -min_step ? -1 : 0;
       edges.push_back({a, b, step, v.size(), median});
     }
   // Levels in {0, 1, 2} (cover, garment, garment on garment) that violate the least boundary
@@ -194,6 +212,8 @@ std::vector<int> ClusterLevels(const std::vector<Vec3f>& points_board, const std
   }
   for (int c = 0; c < k; ++c)
     if (touched[c]) level[c] = best_assign[c];
+  log::Debug("[perceive]   cluster step threshold " + std::to_string(min_step) + " m (point noise " +
+             std::to_string(point_noise) + " m)");
   for (const Edge& e : edges)
     log::Debug("[perceive]   clusters " + std::to_string(e.a) + "-" + std::to_string(e.b) + ": step " +
                std::to_string(e.median) + " m over " + std::to_string(e.support) + " boundary cells");
