@@ -70,8 +70,22 @@ TEST(Segmentation, NothingProudIsAWarningNotASilentAnswer) {
   // proud, so the answer carries a warning.
   const Scene s = PatternedScene({200, 200, 205}, {90, 110, 160}, {200, 200, 205}, {90, 110, 160}, 0.0);
   const SegmentationResult r = SegmentGarment(s.points, s.colors, s.candidates, SegmentationOptions());
-  ASSERT_EQ(r.warnings.size(), 1u);
-  EXPECT_NE(r.warnings[0].find("unsure"), std::string::npos);
+  if (r.garment.empty()) {
+    EXPECT_FALSE(r.no_garment_reason.empty());
+  } else {
+    ASSERT_EQ(r.warnings.size(), 1u);
+    EXPECT_NE(r.warnings[0].find("unsure"), std::string::npos);
+  }
+}
+
+TEST(Segmentation, AFlatUniformBoardHasNoGarment) {
+  // One colour, one height: whatever k-means splits, nothing is proud and nothing differs in
+  // colour, so there is no garment (and a reason), never the highest slice of the noise.
+  const Rgb c{200, 200, 205};
+  const Scene s = PatternedScene(c, c, c, c, 0.0);
+  const SegmentationResult r = SegmentGarment(s.points, s.colors, s.candidates, SegmentationOptions());
+  EXPECT_TRUE(r.garment.empty()) << r.garment.size() << " points, lift " << r.garment_lift;
+  EXPECT_NE(r.no_garment_reason.find("proud"), std::string::npos) << r.no_garment_reason;
 }
 
 }  // namespace

@@ -60,6 +60,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("segmentation.include_overhang", o.segmentation.include_overhang);
   f("segmentation.overhang_depth", o.segmentation.overhang_depth);
   f("segmentation.min_colour_separation", o.segmentation.min_colour_separation);
+  f("segmentation.min_colour_separation_unproud", o.segmentation.min_colour_separation_unproud);
   f("segmentation.min_height", o.segmentation.min_height);
   f("segmentation.cluster_tolerance", o.segmentation.cluster_tolerance);
   f("segmentation.min_cluster_size", o.segmentation.min_cluster_size);

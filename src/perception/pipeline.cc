@@ -129,7 +129,8 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   result.colour_distance = seg.colour_distance;
   if (seg.garment.empty()) {
     result.status = PerceptionStatus::kNoGarment;
-    result.message = seg.colour_separation < options.segmentation.min_colour_separation
+    result.message = !seg.no_garment_reason.empty() ? "no garment: " + seg.no_garment_reason
+                     : seg.colour_separation < options.segmentation.min_colour_separation
                          ? "no garment: the board-plane points do not split into two colours (separation " +
                                std::to_string(seg.colour_separation) + " < " +
                                std::to_string(options.segmentation.min_colour_separation) + ")"

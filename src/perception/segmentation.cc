@@ -23,6 +23,7 @@ void SegmentationOptions::Check() const {
   IRONKIT_CHECK_OPTION(max_iterations >= 1, "segmentation.max_iterations", max_iterations, ">= 1");
   IRONKIT_CHECK_OPTION(cluster_tolerance > 0, "segmentation.cluster_tolerance", cluster_tolerance, "> 0");
   IRONKIT_CHECK_OPTION(min_colour_separation >= 0, "segmentation.min_colour_separation", min_colour_separation, ">= 0");
+  IRONKIT_CHECK_OPTION(min_colour_separation_unproud >= 0 && std::isfinite(min_colour_separation_unproud), "segmentation.min_colour_separation_unproud", min_colour_separation_unproud, ">= 0");
   IRONKIT_CHECK_OPTION(height_scale > 0, "segmentation.height_scale", height_scale, "> 0");
   IRONKIT_CHECK_OPTION(height_cap > 0, "segmentation.height_cap", height_cap, "> 0");
   IRONKIT_CHECK_OPTION(cluster_tolerance_spacing_factor >= 0 && std::isfinite(cluster_tolerance_spacing_factor),
@@ -137,9 +138,13 @@ std::vector<int> ClusterLevels(const std::vector<Vec3f>& points_board, const std
     for (int c = 0; c < k; ++c)
       if (n[cell * k + c] > best) best = n[cell * k + c], major[cell] = c;
     if (best == 0) continue;
-    const std::size_t at = cell * k + major[cell];
-    height[cell] = sum[at] / static_cast<float>(best);
-    if (best >= 4) spread.push_back(std::sqrt(std::max(0.0f, sum_sq[at] / best - height[cell] * height[cell])));
+    // The cell's height is the mean of ALL its points: a mean over the majority cluster's
+    // points alone is biased by the clustering itself (k-means slicing a flat, uniform board
+    // by height makes "steps" of 1-2 mm between its slices).
+    float all_sum = 0, all_sq = 0, all_n = 0;
+    for (int c = 0; c < k; ++c) all_sum += sum[cell * k + c], all_sq += sum_sq[cell * k + c], all_n += n[cell * k + c];
+    height[cell] = all_sum / all_n;
+    if (all_n >= 4) spread.push_back(std::sqrt(std::max(0.0f, all_sq / all_n - height[cell] * height[cell])));
   }
   // The step that counts: the cloth's thickness, or the sensor's per-point height noise
   // (median spread within a cell) when larger: a real single frame has 1-2 mm of spread (uc3m
@@ -154,7 +159,7 @@ std::vector<int> ClusterLevels(const std::vector<Vec3f>& points_board, const std
     point_noise = spread[spread.size() / 2];
   }
   const double min_step = std::max(options.min_garment_thickness, point_noise);
-  // Height steps across boundaries, per ordered pair (a < b): h(b) - h(a).
+  // Height steps across boundaries, per ordered pair of majority clusters (a < b): h(b) - h(a).
   std::vector<std::vector<float>> steps(static_cast<std::size_t>(k) * k);
   const auto visit = [&](std::size_t a, std::size_t b) {
     const int ca = major[a], cb = major[b];
@@ -162,11 +167,13 @@ std::vector<int> ClusterLevels(const std::vector<Vec3f>& points_board, const std
     if (ca < cb) steps[ca * k + cb].push_back(height[b] - height[a]);
     else steps[cb * k + ca].push_back(height[a] - height[b]);
   };
+  // Cells two apart, so that the mixed cell on a boundary (half garment, half cover) lies
+  // between them and each side is measured pure.
   for (int y = 0; y < rows; ++y)
     for (int x = 0; x < cols; ++x) {
       const std::size_t cell = static_cast<std::size_t>(y) * cols + x;
-      if (x + 1 < cols) visit(cell, cell + 1);
-      if (y + 1 < rows) visit(cell, cell + cols);
+      if (x + 2 < cols) visit(cell, cell + 2);
+      if (y + 2 < rows) visit(cell, cell + 2 * static_cast<std::size_t>(cols));
     }
   struct Edge {
     int a, b, step;  // step of b over a: -1, 0, +1
@@ -354,6 +361,7 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
         if (count[c] > 0 && (garment < 0 || centroid[c].z() > centroid[garment].z())) garment = c;
       result.garment_clusters.assign(options.clusters, 0);
       result.garment_clusters[garment] = 1;
+      result.nothing_proud = true;
       result.warnings.push_back("segmentation unsure: no colour cluster stands " +
                                 std::to_string(options.min_garment_thickness * 1000) +
                                 " mm proud of its neighbours; the highest cluster was taken as the garment");
@@ -383,6 +391,17 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     }
   }
   if (result.colour_separation < options.min_colour_separation) return result;
+  if (result.nothing_proud && result.colour_separation < options.min_colour_separation_unproud) {
+    // Neither a height step nor a clear colour difference: a bare table or board split in two
+    // by k-means, not a garment (PCL's table clouds: separation 0.5 and 2.3).
+    result.garment.clear();
+    result.no_garment_reason = "no colour cluster stands " + std::to_string(options.min_garment_thickness * 1000) +
+                               " mm proud of the board and the colours separate by only " +
+                               std::to_string(result.colour_separation) + " < " +
+                               std::to_string(options.min_colour_separation_unproud) + " pooled std";
+    result.warnings.clear();
+    return result;
+  }
   std::vector<std::uint32_t> members;
   for (std::size_t r = 0; r < candidates.size(); ++r)
     if (result.garment_clusters[clusters.labels[r]]) members.push_back(candidates[r]);

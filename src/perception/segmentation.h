@@ -65,6 +65,11 @@ struct SegmentationOptions {
   // 1.8-2.5 on the two real table clouds without a garment; the margin is too thin to trust
   // on real textured garments. result.json reports the value (colour_separation).
   double min_colour_separation = 0.0;
+  // kProudOfCover: when no cluster stands proud, the highest cluster is a garment only if its
+  // colour separates from the rest by at least this (pooled std units); else no garment.
+  // Measured: 2.7-36 on every synthetic garment, 0.5 and 2.3 on PCL's two garment-free table
+  // clouds. 0 = always take the highest cluster (with a warning).
+  double min_colour_separation_unproud = 3.0;
   // Points kept for segmentation: board-frame height >= min_height (authors: -0.01 m).
   double min_height = -0.01;
   // Euclidean cleanup (authors): tolerance 5 mm, clusters of >= 100 points, keep largest.
@@ -86,6 +91,8 @@ struct SegmentationResult {
   std::vector<char> garment_clusters;  // per cluster: labelled garment
   double garment_lift = 0.0;           // m, median height of garment minus cover clusters
   std::vector<std::string> warnings;   // unsure separations (see GarmentRule::kProudOfCover)
+  bool nothing_proud = false;          // kProudOfCover found no cluster standing proud
+  std::string no_garment_reason;       // why garment is empty, when the rule decided so
   std::size_t candidates = 0;
   double colour_separation = 0.0;  // see SegmentationOptions::min_colour_separation
   double colour_distance = 0.0;    // |mean colour difference| of the two sides, HSV cone units
