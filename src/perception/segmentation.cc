@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
+#include <utility>
 
 #include "core/check.h"
 #include "core/log.h"
@@ -96,6 +98,56 @@ std::vector<std::uint32_t> FillMaskHoles(const std::vector<Vec3f>& points_board,
   return out;
 }
 
+
+
+// 1 for candidates whose 1 cm cell stands at least min_lift above the board's lower plane
+// (a least-squares plane refitted four times on the cells at or below the median residual,
+// so the garment does not pull it up), else 0.
+std::vector<int> ProudCellLabels(const std::vector<Vec3f>& points_board, const std::vector<std::uint32_t>& candidates,
+                                 double min_lift) {
+  constexpr double kCell = 0.01;
+  std::vector<int> labels(candidates.size(), 0);
+  std::unordered_map<std::int64_t, std::pair<double, int>> cells;
+  const auto key = [&](const Vec3f& p) {
+    return (static_cast<std::int64_t>(std::floor(p.x() / kCell)) << 32) ^
+           (static_cast<std::int64_t>(std::floor(p.y() / kCell)) & 0xffffffffLL);
+  };
+  for (std::uint32_t i : candidates) {
+    auto& c = cells[key(points_board[i])];
+    c.first += points_board[i].z(), c.second += 1;
+  }
+  std::vector<Eigen::Vector3d> xyh;  // cell centre x, y and mean height
+  std::unordered_map<std::int64_t, std::size_t> index;
+  for (const auto& [k, c] : cells) {
+    const double x = (static_cast<double>(k >> 32) + 0.5) * kCell;
+    const double y = (static_cast<double>(static_cast<std::int32_t>(k & 0xffffffffLL)) + 0.5) * kCell;
+    index[k] = xyh.size();
+    xyh.emplace_back(x, y, c.first / c.second);
+  }
+  if (xyh.size() < 10) return labels;
+  Eigen::Vector3d plane(0, 0, 0);  // h = a x + b y + c
+  std::vector<char> use(xyh.size(), 1);
+  std::vector<double> residual(xyh.size());
+  for (int round = 0; round < 4; ++round) {
+    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+    for (std::size_t c = 0; c < xyh.size(); ++c) {
+      if (!use[c]) continue;
+      const Eigen::Vector3d a(xyh[c].x(), xyh[c].y(), 1.0);
+      ata += a * a.transpose(), atb += a * xyh[c].z();
+    }
+    plane = ata.ldlt().solve(atb);
+    for (std::size_t c = 0; c < xyh.size(); ++c)
+      residual[c] = xyh[c].z() - plane.dot(Eigen::Vector3d(xyh[c].x(), xyh[c].y(), 1.0));
+    std::vector<double> sorted = residual;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    for (std::size_t c = 0; c < xyh.size(); ++c) use[c] = residual[c] <= median;
+  }
+  for (std::size_t r = 0; r < candidates.size(); ++r)
+    labels[r] = residual[index[key(points_board[candidates[r]])]] >= min_lift ? 1 : 0;
+  return labels;
+}
 
 constexpr int kNoLevel = -(1 << 29);
 
@@ -286,7 +338,14 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   km.max_iterations = options.max_iterations;
   km.random_seed = options.random_seed;
   Timer timer;
-  const KMeansResult clusters = KMeans(f, km);
+  // Without colour (every candidate the same colour: a depth-only scan) k-means can only slice
+  // heights, and a board's slight tilt or sag decides the slices. The two "clusters" are then
+  // the cells standing proud of the board's lower plane and the rest.
+  const bool one_colour = std::all_of(candidates.begin(), candidates.end(),
+                                      [&](std::uint32_t i) { return colors[i] == colors[candidates.front()]; });
+  const KMeansResult clusters = !paper && one_colour && options.clusters == 2
+                                    ? KMeansResult{ProudCellLabels(points_board, candidates, options.min_garment_thickness), {}, 0.0}
+                                    : KMeans(f, km);
   result.cluster_of = clusters.labels;
   log::Progress("[perceive]   k-means " + std::to_string(timer.Seconds()) + " s (" +
                 std::to_string(candidates.size()) + " candidates)");
