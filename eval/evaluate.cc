@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <exception>
 #include <mutex>
 #include <thread>
 
@@ -74,9 +75,10 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
   Scan scan;
   try {
     scan = ReadScan(entry.path);
-  } catch (const Error& e) {
+  } catch (const std::exception& e) {
     out.status = "unreadable";
     out.message = e.what();
+    if (out.message.find(entry.path) == std::string::npos) out.message = entry.path + ": " + out.message;
     return out;
   }
   out.points = scan.input_vertex_count;
@@ -154,29 +156,74 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
   return out;
 }
 
+namespace {
+
+// A scan whose evaluation threw something EvaluateScan does not turn into a status itself
+// (out of memory, a reader's std::exception): the scan's status, never the run's end.
+ScanEval FailedScan(const DatasetScan& entry, const EvalOptions& options, const std::string& what) {
+  ScanEval s;
+  s.entry = entry;
+  s.status = "error";
+  s.message = entry.path + ": " + what;
+  for (const std::string& d : options.descriptors) {
+    s.descriptors[d].status = "error";
+    s.descriptors[d].message = what;
+  }
+  return s;
+}
+
+}  // namespace
+
 DatasetEval EvaluateDataset(const Dataset& dataset, const EvalOptions& options) {
   options.Check();
   DatasetEval out;
   out.dataset = dataset;
   out.descriptors = options.descriptors;
-  out.scans.resize(dataset.scans.size());
-  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(dataset.scans.size())));
+  const std::size_t n = dataset.scans.size();
+  std::vector<ScanEval> scans(n);
+  std::vector<char> finished(n, 0);
+  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(n)));
   const int threads_per_run = std::max(1, DefaultThreads() / jobs);
   std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
   std::size_t done = 0;
   std::mutex done_mutex;
+  std::exception_ptr callback_error;
   auto worker = [&] {
-    for (std::size_t i = next++; i < dataset.scans.size(); i = next++) {
-      out.scans[i] = EvaluateScan(dataset, dataset.scans[i], options, threads_per_run);
+    while (!stop) {
+      if (options.should_stop && options.should_stop()) {
+        stop = true;
+        break;
+      }
+      const std::size_t i = next++;
+      if (i >= n) break;
+      try {
+        scans[i] = EvaluateScan(dataset, dataset.scans[i], options, threads_per_run);
+      } catch (const std::exception& e) {
+        scans[i] = FailedScan(dataset.scans[i], options, e.what());
+      } catch (...) {
+        scans[i] = FailedScan(dataset.scans[i], options, "unknown error");
+      }
       std::lock_guard<std::mutex> lock(done_mutex);
+      finished[i] = 1;
       ++done;
-      if (options.on_scan_done) options.on_scan_done(done, dataset.scans.size(), out.scans[i]);
+      if (!options.on_scan_done || callback_error) continue;
+      try {
+        options.on_scan_done(done, n, scans[i]);
+      } catch (...) {
+        callback_error = std::current_exception();
+        stop = true;
+      }
     }
   };
   std::vector<std::thread> threads;
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
   for (std::thread& t : threads) t.join();
+  if (callback_error) std::rethrow_exception(callback_error);
+  out.interrupted = done < n;
+  for (std::size_t i = 0; i < n; ++i)
+    if (finished[i]) out.scans.push_back(std::move(scans[i]));
   out.summary = Summarize(out.scans, options.descriptors);
   return out;
 }

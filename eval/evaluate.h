@@ -65,7 +65,8 @@ struct DescriptorSummary {
 struct DatasetEval {
   Dataset dataset;
   std::vector<std::string> descriptors;
-  std::vector<ScanEval> scans;  // dataset order
+  std::vector<ScanEval> scans;  // dataset order (only the finished ones when interrupted)
+  bool interrupted = false;     // EvalOptions::should_stop stopped the run before every scan ran
   std::map<std::string, DescriptorSummary> summary;
 };
 
@@ -85,13 +86,17 @@ struct EvalOptions {
   bool use_dataset_label_field = true;
   int jobs = 1;  // scans in flight; each run gets max(1, cores / jobs) threads
   std::vector<ThresholdPair> sweep_grid;  // non-empty: score every pair per scan (tuning)
-  // Called after each scan (from the worker that finished it; calls are serialised).
+  // Called after each scan (from the worker that finished it; calls are serialised). When it
+  // throws, no further scan starts and EvaluateDataset rethrows once the scans in flight end.
   std::function<void(std::size_t done, std::size_t total, const ScanEval&)> on_scan_done;
   // Called per scan and descriptor while the scan is in memory; returns figure files to
   // list in the report (serialised calls; the render module provides figure functions).
   std::function<std::vector<std::string>(const DatasetScan&, const Scan&, const std::string&,
                                          const PerceptionResult&, const Labels&)>
       figures;
+  // Polled before each scan starts: when it returns true no further scan starts, the scans in
+  // flight finish, and the result holds the finished scans (DatasetEval::interrupted).
+  std::function<bool()> should_stop;
   void Check() const;
 };
 
@@ -106,7 +111,8 @@ PerceptionOptions OptionsFor(const std::string& descriptor, const Dataset& datas
                              const DatasetScan* entry, const EvalOptions& options);
 
 // Evaluates one scan with every descriptor (reads it, labels it, runs, scores). Never
-// throws for a bad scan file or labels: those become statuses.
+// throws for a bad scan file or labels: those become statuses ("unreadable", a label status,
+// or "error" with the message for anything else that failed).
 ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const EvalOptions& options,
                       int threads_per_run);
 

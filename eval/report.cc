@@ -169,6 +169,7 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
   doc.push_back(Text("Dataset: " + eval.dataset.root + " (" + std::to_string(eval.scans.size()) +
                      " scans). Command:"));
   doc.push_back(Code(in.command_line));
+  for (const std::string& n : in.notes) doc.push_back(Text(n));
 
   // Table I layout.
   doc.push_back(Heading(2, "Table I: JSI and descriptor time per experiment"));
@@ -479,6 +480,7 @@ json ResultsJson(const DatasetEval& eval, const ReportInputs& in) {
   j["machine"] = {{"cpu", in.machine.cpu_model}, {"cores", in.machine.cores}, {"os", in.machine.os},
                   {"jobs", in.jobs}, {"threads_per_run", in.threads_per_run}};
   j["command"] = in.command_line;
+  j["notes"] = in.notes;
   json scans = json::array();
   for (const ScanEval& s : eval.scans) {
     json js = {{"scan", s.entry.name},
@@ -550,7 +552,9 @@ void WriteReport(const std::string& out_dir, const DatasetEval& eval, const Repo
   fs::create_directories(out_dir, ec);
   if (ec) throw FileError(out_dir, "cannot create folder: " + ec.message());
   const fs::path dir(out_dir);
-  WriteTextFile((dir / "results.json").string(), ResultsJson(eval, inputs).dump(2) + "\n");
+  // Invalid UTF-8 in a message (bytes of a bad file) is replaced, never an error.
+  WriteTextFile((dir / "results.json").string(),
+                ResultsJson(eval, inputs).dump(2, ' ', false, json::error_handler_t::replace) + "\n");
   WriteTextFile((dir / "results.csv").string(), ResultsCsv(eval));
   WriteTextFile((dir / "report.md").string(), ReportMarkdown(eval, inputs, out_dir));
   WriteTextFile((dir / "report.html").string(), ReportHtml(eval, inputs));

@@ -51,6 +51,9 @@ struct ReportInputs {
   int jobs = 1;
   int threads_per_run = 1;
   std::vector<std::string> gates;  // gate outcome lines
+  // Lines about the run itself, shown under the command (e.g. "interrupted: 4 of 10 scans",
+  // "merged from 8 shards").
+  std::vector<std::string> notes;
   ReportFigures figures;
 };
 

@@ -11,6 +11,7 @@ PACKAGES=(
   liborocos-kdl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev
+  slurm-wlm munge   # the slurm ctest: a throw-away one-node cluster (eval --slurm)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

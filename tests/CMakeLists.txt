@@ -34,3 +34,8 @@ endif()
 if(TARGET ironkit_render)
   ironkit_module_tests(render ironkit_render ironkit_io)
 endif()
+
+# `ironkit eval --slurm` on a throw-away one-node Slurm cluster (slurm-wlm + munge, started and
+# stopped by the script in a scratch folder); skipped (exit 77) without the binaries or root.
+add_test(NAME slurm_eval COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_eval_test.sh $<TARGET_FILE:ironkit>)
+set_tests_properties(slurm_eval PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)

@@ -1,10 +1,15 @@
 // ironkit eval: detectors on labelled datasets -> results.json/csv, report.md/html, gates.
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
+#include <signal.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <csignal>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -19,7 +24,9 @@
 #include "eval/evaluate.h"
 #include "eval/gates.h"
 #include "eval/report.h"
+#include "eval/results_log.h"
 #include "eval/sweep.h"
+#include "cli/eval_slurm.h"
 #include "perception/detectors.h"
 #include "perception/options_json.h"
 #ifdef IRONKIT_HAVE_RENDER
@@ -66,26 +73,356 @@ std::string Pct(const std::optional<double>& v) {
   return buf;
 }
 
+// --- stopping on SIGINT / SIGTERM: no new scan starts, the scans in flight finish, the
+// report is written for what finished; a second signal abandons the scans in flight at once
+// (the log already holds every finished scan).
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void OnStopSignal(int sig) {
+  if (g_stop_signal) _exit(128 + sig);
+  g_stop_signal = sig;
+  static const char kMsg[] =
+      "\nironkit eval: stopping after the scans in flight (signal again to abandon them)\n";
+  const ssize_t ignored = write(STDERR_FILENO, kMsg, sizeof(kMsg) - 1);
+  (void)ignored;
+}
+
+class StopSignals {
+ public:
+  StopSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = OnStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  static bool Stopped() { return g_stop_signal != 0; }
+  static int ExitCode() { return 128 + g_stop_signal; }
+  static std::string Name() { return g_stop_signal == SIGTERM ? "SIGTERM" : "SIGINT"; }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+std::string UtcNow() {
+  std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+nlohmann::json OptionsJsonWithoutThreads(const PerceptionOptions& p) {
+  nlohmann::json j = ToJson(p);
+  j.erase("threads");  // results do not depend on the thread count
+  return j;
+}
+
+nlohmann::json ChoicesJson(const std::map<std::string, eval::ThresholdChoice>& choices) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [d, c] : choices)
+    j[d] = {{"lower", c.thresholds.lower}, {"upper", c.thresholds.upper}, {"source", c.source}};
+  return j;
+}
+
+std::map<std::string, eval::ThresholdChoice> ChoicesFromJson(const nlohmann::json& j) {
+  std::map<std::string, eval::ThresholdChoice> out;
+  for (auto it = j.begin(); it != j.end(); ++it)
+    out[it.key()] = {{it.value().at("lower").get<double>(), it.value().at("upper").get<double>()},
+                     it.value().at("source").get<std::string>()};
+  return out;
+}
+
+nlohmann::json MachineJson(const eval::MachineInfo& m) {
+  return {{"cpu", m.cpu_model}, {"cores", m.cores}, {"os", m.os}};
+}
+
+// What the thresholds depend on: a thresholds file is only used by runs with the same.
+nlohmann::json TuningFingerprint(const eval::EvalOptions& options, const std::string& tune,
+                                 double sweep_step, const nlohmann::json& build) {
+  nlohmann::json base = nlohmann::json::object();
+  for (const auto& [d, p] : options.perception_for) base[d] = OptionsJsonWithoutThreads(p);
+  return {{"build", build},
+          {"descriptors", options.descriptors},
+          {"options", base},
+          {"label_field", options.labels.field},
+          {"use_dataset_up", options.use_dataset_up},
+          {"use_dataset_label_field", options.use_dataset_label_field},
+          {"tuning_split", tune.empty() ? "" : fs::absolute(tune).lexically_normal().string()},
+          {"sweep_step", tune.empty() ? 0.0 : sweep_step}};
+}
+
+struct Thresholds {
+  std::map<std::string, eval::ThresholdChoice> choices;
+  std::string tuning_split;
+  int tuning_scans = 0;
+  std::string sweep_csv;  // file name beside the thresholds file, "" when none
+};
+
+nlohmann::json ThresholdsFileJson(const Thresholds& t, const nlohmann::json& fingerprint,
+                                  const std::string& command) {
+  return {{"kind", "ironkit_thresholds"},
+          {"format", 1},
+          {"fingerprint", fingerprint},
+          {"thresholds", ChoicesJson(t.choices)},
+          {"tuning_split", t.tuning_split},
+          {"tuning_scans", t.tuning_scans},
+          {"sweep_csv", t.sweep_csv},
+          {"command", command},
+          {"machine", MachineJson(eval::DetectMachine())},
+          {"created_utc", UtcNow()}};
+}
+
+// @throws FileError.
+nlohmann::json ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "cannot open");
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) throw FileError(path, "not a JSON object");
+  return j;
+}
+
+// @throws FileError when it is not a thresholds file.
+Thresholds ReadThresholdsFile(const std::string& path, nlohmann::json* fingerprint) {
+  const nlohmann::json j = ReadJsonFile(path);
+  if (j.value("kind", "") != "ironkit_thresholds")
+    throw FileError(path, "not an ironkit thresholds file (write one with `ironkit eval --tune-only`)");
+  Thresholds t;
+  try {
+    t.choices = ChoicesFromJson(j.at("thresholds"));
+    t.tuning_split = j.at("tuning_split").get<std::string>();
+    t.tuning_scans = j.at("tuning_scans").get<int>();
+    t.sweep_csv = j.at("sweep_csv").get<std::string>();
+    *fingerprint = j.at("fingerprint");
+  } catch (const nlohmann::json::exception& e) {
+    throw FileError(path, std::string("bad thresholds file: ") + e.what());
+  }
+  return t;
+}
+
+std::string DiffLines(const std::vector<std::string>& diff) {
+  std::string s;
+  for (const std::string& d : diff) s += "\n  " + d;
+  return s;
+}
+
+// Per-scan figure callback and the Table I charts (render module only).
+struct Figures {
+  std::vector<std::string> names;  // per-scan figure kinds
+  bool charts = false;
+};
+
+#ifdef IRONKIT_HAVE_RENDER
+std::vector<std::string> WriteCharts(const std::string& out, const eval::DatasetEval& result) {
+  std::error_code ec;
+  const std::string fig_dir = (fs::path(out) / "figures").string();
+  fs::create_directories(fig_dir, ec);
+  render::BarChart jsi{"Table I: JSI per experiment", "experiment", "JSI (%)", {}, {}};
+  render::BarChart time{"Table I: descriptor time per experiment", "experiment", "normals + descriptor (s)", {}, {}};
+  for (std::size_t i = 0; i < result.scans.size(); ++i) {
+    jsi.categories.push_back("#" + std::to_string(i + 1));
+    time.categories.push_back("#" + std::to_string(i + 1));
+  }
+  for (const std::string& d : result.descriptors) {
+    render::BarSeries js{d, {}}, ts{d, {}};
+    for (const eval::ScanEval& sc : result.scans) {
+      const auto it = sc.descriptors.find(d);
+      const bool has = it != sc.descriptors.end();
+      js.values.push_back(has && it->second.scores.jsi ? 100.0 * *it->second.scores.jsi : 0.0);
+      ts.values.push_back(has && it->second.descriptor_time_s ? *it->second.descriptor_time_s : 0.0);
+    }
+    jsi.series.push_back(js);
+    time.series.push_back(ts);
+  }
+  try {
+    render::FigureOptions fo;
+    fo.width = 1000;
+    fo.height = 500;
+    const std::string jsi_png = (fs::path(fig_dir) / "table1_jsi.png").string();
+    const std::string time_png = (fs::path(fig_dir) / "table1_time.png").string();
+    render::WriteFigure(jsi_png, render::RenderBarChart(jsi, fo));
+    render::WriteFigure(time_png, render::RenderBarChart(time, fo));
+    return {jsi_png, time_png};
+  } catch (const std::exception& e) {
+    log::Warning(std::string("charts failed: ") + e.what());
+  }
+  return {};
+}
+#endif
+
+// Charts, gates, the four report files and the summary lines. Returns false when a gate failed.
+bool FinishReport(const std::string& out, const eval::DatasetEval& result, eval::ReportInputs& inputs,
+                  const std::vector<eval::Gate>& gates,
+                  const std::map<std::string, eval::DescriptorSummary>& reference_summary,
+                  const std::string& gate_prefix, bool charts, bool quiet) {
+  for (const eval::ScanEval& s : result.scans)
+    if (!s.figures.empty()) inputs.figures.per_scan[s.entry.name] = s.figures;
+#ifdef IRONKIT_HAVE_RENDER
+  if (charts && !result.scans.empty()) inputs.figures.global = WriteCharts(out, result);
+#else
+  (void)charts;
+#endif
+  bool passed = true;
+  if (result.interrupted) {
+    if (!gates.empty()) inputs.gates.push_back("gates not evaluated: the run was interrupted");
+  } else {
+    for (const eval::Gate& g : gates) {
+      const eval::GateOutcome o = eval::EvaluateGate(g, [&](const eval::GateMetric& m) {
+        return eval::SummaryValue(m.reference ? reference_summary : result.summary, m.descriptor, m.field);
+      });
+      inputs.gates.push_back(gate_prefix + o.message);
+      if (!o.passed) {
+        passed = false;
+        std::fprintf(stderr, "ironkit eval: %s%s\n", gate_prefix.c_str(), o.message.c_str());
+      }
+    }
+  }
+  eval::WriteReport(out, result, inputs);
+  if (!quiet) {
+    std::printf("%s: %zu scans -> %s%s\n", result.dataset.root.c_str(), result.scans.size(), out.c_str(),
+                result.interrupted ? " (interrupted: report of the finished scans)" : "");
+    for (const std::string& d : result.descriptors) {
+      const eval::DescriptorSummary& s = result.summary.at(d);
+      std::printf("  %-18s mean JSI %-9s (%d/%d scored)  mean descriptor time %s s\n", d.c_str(),
+                  Pct(s.mean_jsi).c_str(), s.scored_scans, s.scans,
+                  s.mean_descriptor_time_s ? std::to_string(*s.mean_descriptor_time_s).c_str() : "n/a");
+    }
+    for (const eval::ScanEval& s : result.scans)
+      if (s.status != "ok") std::printf("  %s: %s %s\n", s.entry.name.c_str(), s.status.c_str(), s.message.c_str());
+    for (const std::string& g : inputs.gates) std::printf("  %s\n", g.c_str());
+  }
+  return passed;
+}
+
+// The "report" object of a results-log header: what a merge needs to write the same report.
+nlohmann::json ReportInputsJson(const eval::ReportInputs& in, const std::vector<std::string>& gates,
+                                const std::string& reference, const Figures& figures) {
+  return {{"command", in.command_line},
+          {"options", in.options},
+          {"thresholds", ChoicesJson(in.thresholds)},
+          {"tuning_split", in.tuning_split},
+          {"tuning_scans", in.tuning_scans},
+          {"sweep_csv", in.sweep_csv},
+          {"jobs", in.jobs},
+          {"threads_per_run", in.threads_per_run},
+          {"gates", gates},
+          {"reference", reference},
+          {"charts", figures.charts}};
+}
+
+std::vector<eval::Gate> ParseGates(const std::vector<std::string>& gates) {
+  std::vector<eval::Gate> parsed;
+  for (const std::string& g : gates) parsed.push_back(eval::ParseGate(g));
+  return parsed;
+}
+
+// `ironkit eval --merge OUT`: one report from the shards' logs.
+int RunMerge(const std::string& outdir, std::vector<std::string> gates, std::string reference, bool quiet) {
+  std::vector<std::string> dirs;
+  std::error_code ec;
+  if (fs::is_directory(fs::path(outdir) / "shards", ec)) {
+    dirs.push_back(outdir);
+  } else if (fs::is_directory(outdir, ec)) {
+    for (const auto& e : fs::directory_iterator(outdir, ec))
+      if (fs::is_directory(e.path() / "shards", ec)) dirs.push_back(e.path().string());
+    std::sort(dirs.begin(), dirs.end());
+  }
+  if (dirs.empty()) throw FileError(outdir, "no shards/ folder here or in its subfolders: nothing to merge");
+  bool all_passed = true;
+  for (const std::string& dir : dirs) {
+    eval::MergedRun merged;
+    try {
+      merged = eval::MergeShardLogs(dir);
+    } catch (const Error& e) {
+      std::fprintf(stderr, "ironkit eval --merge: %s\n", e.what());
+      return 1;
+    }
+    const nlohmann::json& r = merged.header.at("report");
+    eval::ReportInputs inputs;
+    inputs.command_line = r.at("command").get<std::string>();
+    inputs.options = r.at("options");
+    inputs.thresholds = ChoicesFromJson(r.at("thresholds"));
+    inputs.tuning_split = r.at("tuning_split").get<std::string>();
+    inputs.tuning_scans = r.at("tuning_scans").get<int>();
+    inputs.sweep_csv = r.at("sweep_csv").get<std::string>();
+    inputs.jobs = r.at("jobs").get<int>();
+    inputs.threads_per_run = r.at("threads_per_run").get<int>();
+    inputs.machine = eval::DetectMachine();
+    inputs.notes.push_back("Merged by `ironkit eval --merge " + outdir + "` from " +
+                           std::to_string(merged.shard_files.size()) +
+                           " shard logs (shards/*.jsonl); the command is shard 1's.");
+    std::vector<std::string> run_gates = gates;
+    std::string run_reference = reference;
+    if (run_gates.empty()) {
+      run_gates = r.at("gates").get<std::vector<std::string>>();
+      if (run_reference.empty()) run_reference = r.at("reference").get<std::string>();
+    }
+    std::map<std::string, eval::DescriptorSummary> reference_summary;
+    if (!run_reference.empty()) reference_summary = eval::ReadSummary(run_reference);
+    std::vector<eval::Gate> parsed;
+    try {
+      parsed = ParseGates(run_gates);
+    } catch (const Error& e) {
+      std::fprintf(stderr, "ironkit eval --merge: %s\n", e.what());
+      return 2;
+    }
+    const std::string prefix = dirs.size() > 1 ? merged.eval.dataset.name + ": " : "";
+    if (!FinishReport(dir, merged.eval, inputs, parsed, reference_summary, prefix,
+                      r.at("charts").get<bool>(), quiet))
+      all_passed = false;
+  }
+  return all_passed ? 0 : kExitGateFailed;
+}
+
+// The eval command line without the Slurm options (for the job scripts).
+std::vector<std::string> ArgsWithoutSlurm(int argc, char** argv) {
+  static const std::set<std::string> kFlags{"--slurm"};
+  static const std::set<std::string> kWithValue{"--partition", "--array-size", "--sbatch-arg",
+                                                "--max-resubmits"};
+  std::vector<std::string> out;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const std::string key = a.substr(0, a.find('='));
+    if (kFlags.count(a)) continue;
+    if (kWithValue.count(key)) {
+      if (a.find('=') == std::string::npos) ++i;  // its value is the next word
+      continue;
+    }
+    out.push_back(a);
+  }
+  return out;
+}
+
 }  // namespace
 
 int RunEval(int argc, char** argv) {
   CLI::App app{
       "Evaluate wrinkle detectors on labelled datasets (paper Table I: JSI against hand labels and\n"
       "descriptor time). A dataset is a folder of *.ply/*.pcd scans with per-vertex labels (see\n"
-      "datasets/README.md). Writes OUTDIR/results.json, results.csv, report.md, report.html and,\n"
-      "with a tuning split, threshold_sweep.csv. The baselines' thresholds (every descriptor but\n"
-      "WiLD, which keeps the paper's 0.4/0.95) come from the tuning split, never from the\n"
-      "evaluated scans. Exit: 0 ok, 1 error, 2 usage, 3 a --require gate failed.",
+      "datasets/README.md). Writes OUTDIR/results.json, results.csv, report.md, report.html,\n"
+      "results.jsonl (one line per finished scan, appended as each finishes: --resume continues\n"
+      "from it), thresholds.json and, with a tuning split, threshold_sweep.csv. The baselines'\n"
+      "thresholds (every descriptor but WiLD, which keeps the paper's 0.4/0.95) come from the\n"
+      "tuning split, never from the evaluated scans. SIGINT/SIGTERM: the scans in flight finish,\n"
+      "the report of the finished scans is written, exit 128+signal (a second signal abandons\n"
+      "the scans in flight). Shards: --tune-only once, then --shard I/N --thresholds FILE per\n"
+      "shard (a scan's shard is a hash of its name), then --merge OUT; --slurm submits all that\n"
+      "as Slurm jobs. Exit: 0 ok, 1 error, 2 usage, 3 a --require gate failed, 130/143 stopped.",
       "ironkit eval"};
-  std::vector<std::string> datasets, gates, settings;
+  std::vector<std::string> datasets, gates, settings, sbatch_args;
   std::string outdir, descriptors_arg = "wild,rsd", config, label_field = "label", tune, reference,
-                      up, figures_arg = "labels,wild2d";
-  bool no_tune = false, quiet = false, progress = false, no_figures = false;
+                      up, figures_arg = "labels,wild2d", shard_arg, thresholds_file, merge_dir,
+                      watch_dir;
+  bool no_tune = false, quiet = false, progress = false, no_figures = false, resume = false,
+       tune_only = false, slurm = false;
   int jobs = 1, threads = 0;
   double sweep_step = 0.05;
-  app.add_option("DATASET", datasets, "dataset folders (or single scans)")->required();
-  app.add_option("-o,--output", outdir, "output folder (one subfolder per dataset when several)")
-      ->required();
+  SlurmOptions slurm_options;
+  app.add_option("DATASET", datasets, "dataset folders (or single scans)");
+  app.add_option("-o,--output", outdir, "output folder (one subfolder per dataset when several)");
   app.add_option("--descriptors", descriptors_arg,
                  "comma-separated detectors, or 'all' (registered: " + Join(RegisteredDetectors()) +
                      ")")
@@ -118,9 +455,72 @@ int RunEval(int argc, char** argv) {
                  "labels,wild2d)")
       ->capture_default_str();
   app.add_flag("--no-figures", no_figures, "no figures");
+  app.add_flag("--resume", resume,
+               "continue the run in OUTDIR: scans already in its results log are not redone (the "
+               "options, build and thresholds must be the same; starts afresh when there is no log)");
+  app.add_option("--shard", shard_arg,
+                 "evaluate only shard I of N (I/N, e.g. 3/8): the scans whose name hashes to I; "
+                 "writes OUTDIR/shards/shard-II-of-NN.jsonl and no report (see --merge)");
+  app.add_flag("--tune-only", tune_only,
+               "only choose the thresholds (tuning split, else the registered ones) and write "
+               "OUTDIR/thresholds.json with their provenance, for --thresholds");
+  app.add_option("--thresholds", thresholds_file,
+                 "use the thresholds of this file (from --tune-only) instead of tuning");
+  app.add_option("--merge", merge_dir,
+                 "merge the shard logs of this output folder into one report (results.json, CSV, "
+                 "Markdown, HTML); the shards' gates are used unless --require is given");
+  app.add_flag("--slurm", slurm,
+               "submit the evaluation as Slurm jobs (tuning, an array of --array-size shards, a "
+               "merge and a watch job that resubmits failed shards) and exit; see OUTDIR/slurm/");
+  app.add_option("--array-size", slurm_options.array_size, "--slurm: number of shards (array tasks)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--partition", slurm_options.partition, "--slurm: partition of every job");
+  app.add_option("--sbatch-arg", slurm_options.sbatch_args,
+                 "--slurm: extra sbatch argument for every job, e.g. --sbatch-arg=--time=30 (repeatable)");
+  app.add_option("--max-resubmits", slurm_options.max_resubmits,
+                 "--slurm: rounds of resubmitting shards that did not complete")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
+  app.add_option("--slurm-watch", watch_dir, "(used by the --slurm watch job)")->group("");
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force the progress bar on stderr even when not a terminal");
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
+
+  if (!watch_dir.empty()) return WatchSlurmEval(watch_dir);
+  if (!merge_dir.empty()) {
+    if (!datasets.empty() || slurm || !shard_arg.empty() || resume || tune_only) {
+      std::fprintf(stderr, "ironkit eval: --merge OUT takes no DATASET, --slurm, --shard, --resume or --tune-only\n");
+      return 2;
+    }
+    return RunMerge(merge_dir, gates, reference, quiet);
+  }
+  if (datasets.empty() || outdir.empty()) {
+    std::fprintf(stderr, "ironkit eval: DATASET and -o OUTDIR are required (or --merge OUT)\n");
+    return 2;
+  }
+  eval::ShardSpec shard;
+  if (!shard_arg.empty()) {
+    try {
+      shard = eval::ParseShard(shard_arg);
+    } catch (const Error& e) {
+      std::fprintf(stderr, "ironkit eval: %s\n", e.what());
+      return 2;
+    }
+  }
+  if (slurm && (!shard_arg.empty() || tune_only)) {
+    std::fprintf(stderr, "ironkit eval: --slurm makes the shards itself (no --shard or --tune-only)\n");
+    return 2;
+  }
+  if (tune_only && !shard_arg.empty()) {
+    std::fprintf(stderr, "ironkit eval: --tune-only and --shard do not go together\n");
+    return 2;
+  }
+  if (!thresholds_file.empty() && tune_only) {
+    std::fprintf(stderr, "ironkit eval: --thresholds FILE replaces tuning (no --tune-only)\n");
+    return 2;
+  }
+  const std::string tune_arg = tune;  // with --thresholds: must be the file's tuning split
 
   // Descriptors.
   std::vector<std::string> descriptors =
@@ -164,6 +564,16 @@ int RunEval(int argc, char** argv) {
 
   std::vector<eval::Dataset> sets;
   for (const std::string& path : datasets) sets.push_back(eval::ReadDataset(path));
+  auto out_of = [&](const eval::Dataset& set) {
+    return sets.size() == 1 ? outdir : (fs::path(outdir) / set.name).string();
+  };
+
+  if (slurm) {
+    std::vector<std::string> out_dirs;
+    for (const eval::Dataset& set : sets) out_dirs.push_back(out_of(set));
+    return SubmitEvalToSlurm(outdir, out_dirs, ArgsWithoutSlurm(argc, argv), !thresholds_file.empty(),
+                             app.count("--threads") > 0, slurm_options);
+  }
 
   // Options per descriptor: the detector's defaults, then --config, then --set.
   eval::EvalOptions options;
@@ -179,6 +589,7 @@ int RunEval(int argc, char** argv) {
   if (app.count("--label-field")) options.use_dataset_label_field = false;
 
   // Tuning split.
+  if (!thresholds_file.empty()) no_tune = true;
   if (!no_tune && tune.empty()) {
     const fs::path sibling = fs::path(datasets.front()).lexically_normal().parent_path() / "tune";
     std::error_code ec;
@@ -203,29 +614,91 @@ int RunEval(int argc, char** argv) {
   fs::create_directories(outdir, ec);
   if (ec) throw FileError(outdir, "cannot create output folder: " + ec.message());
 
-  std::map<std::string, eval::ThresholdChoice> choices;
-  for (const std::string& d : descriptors) {
-    const PerceptionOptions& p = options.perception_for.at(d);
-    const DetectorInfo* info = FindDetector(d);
-    const bool changed = p.region.lower_threshold != info->lower_threshold ||
-                         p.region.upper_threshold != info->upper_threshold;
-    choices[d] = {{p.region.lower_threshold, p.region.upper_threshold},
-                  changed ? std::string("--config/--set") : info->thresholds_source};
-  }
-  std::string sweep_csv;
-  int tuning_scans = 0;
+  std::string command = "ironkit";
+  for (int i = 0; i < argc; ++i) command += std::string(" ") + (i == 0 ? "eval" : argv[i]);
+
+  const nlohmann::json build = eval::BuildFingerprint();
+  const nlohmann::json tuning_fingerprint = TuningFingerprint(options, tune, sweep_step, build);
   const int threads_per_run = std::max(1, DefaultThreads() / std::max(1, jobs));
-  if (!tune.empty()) {
+  StopSignals stop_signals;
+
+  // Thresholds: from --thresholds FILE, from this run's own thresholds.json (--resume), or
+  // chosen now (tuning split, else the registered ones) and written to OUTDIR/thresholds.json.
+  Thresholds th;
+  bool have_thresholds = false;
+  const std::string own_thresholds = (fs::path(outdir) / "thresholds.json").string();
+  if (!thresholds_file.empty()) {
+    nlohmann::json fp;
+    th = ReadThresholdsFile(thresholds_file, &fp);
+    const std::string file_split = fp.value("tuning_split", "");
+    if (!tune_arg.empty() && fs::absolute(tune_arg).lexically_normal().string() != file_split) {
+      std::fprintf(stderr, "ironkit eval: %s was tuned on '%s', not on --tune %s\n", thresholds_file.c_str(),
+                   file_split.c_str(), tune_arg.c_str());
+      return 2;
+    }
+    nlohmann::json mine = tuning_fingerprint, theirs = fp;
+    mine.erase("tuning_split"), mine.erase("sweep_step"), theirs.erase("tuning_split"), theirs.erase("sweep_step");
+    const std::vector<std::string> diff = eval::JsonDifferences(theirs, mine);
+    if (!diff.empty()) {
+      std::fprintf(stderr,
+                   "ironkit eval: %s: its thresholds were chosen with other options or another build "
+                   "(file vs this run):%s\n",
+                   thresholds_file.c_str(), DiffLines(diff).c_str());
+      return 2;
+    }
+    for (const std::string& d : descriptors) {
+      if (!th.choices.count(d)) {
+        std::fprintf(stderr, "ironkit eval: %s has no thresholds for descriptor '%s'\n",
+                     thresholds_file.c_str(), d.c_str());
+        return 2;
+      }
+    }
+    tune = th.tuning_split;
+    if (!th.sweep_csv.empty()) {  // the sweep lies beside the thresholds file
+      const fs::path sweep = fs::absolute(fs::path(thresholds_file).parent_path() / th.sweep_csv);
+      th.sweep_csv = sweep.lexically_normal().lexically_relative(fs::absolute(outdir).lexically_normal()).string();
+    }
+    have_thresholds = true;
+  } else if (resume && fs::exists(own_thresholds, ec)) {
+    nlohmann::json fp;
+    Thresholds previous = ReadThresholdsFile(own_thresholds, &fp);
+    if (eval::JsonDifferences(fp, tuning_fingerprint).empty()) {
+      th = previous;
+      have_thresholds = true;
+      log::Info("--resume: thresholds from " + own_thresholds + " (not tuned again)");
+    } else {
+      log::Info("--resume: " + own_thresholds + " was chosen with other options; choosing again");
+    }
+  }
+  if (!have_thresholds) {
+    for (const std::string& d : descriptors) {
+      const PerceptionOptions& p = options.perception_for.at(d);
+      const DetectorInfo* info = FindDetector(d);
+      const bool changed = p.region.lower_threshold != info->lower_threshold ||
+                           p.region.upper_threshold != info->upper_threshold;
+      th.choices[d] = {{p.region.lower_threshold, p.region.upper_threshold},
+                       changed ? std::string("--config/--set") : info->thresholds_source};
+    }
+    th.tuning_split = tune;
+  }
+  if (!tune.empty() && !have_thresholds) {
     const eval::Dataset tune_set = eval::ReadDataset(tune);
     eval::EvalOptions tune_options = options;
     eval::SweepOptions sweep;
     sweep.step = sweep_step;
     tune_options.sweep_grid = eval::SweepGrid(sweep);
+    tune_options.should_stop = &StopSignals::Stopped;
     tune_options.on_scan_done = [&](std::size_t done, std::size_t total, const eval::ScanEval& s) {
       log::Progress("[eval] tuning " + Bar(done, total) + " " + s.entry.name + " " + s.status);
     };
     log::Info("tuning thresholds on " + tune + " (" + std::to_string(tune_set.scans.size()) + " scans)");
     const eval::DatasetEval tuned = eval::EvaluateDataset(tune_set, tune_options);
+    if (tuned.interrupted) {
+      std::fprintf(stderr, "ironkit eval: %s during tuning (%zu of %zu tuning scans done); no scan "
+                           "was evaluated, nothing to report\n",
+                   StopSignals::Name().c_str(), tuned.scans.size(), tune_set.scans.size());
+      return StopSignals::ExitCode();
+    }
     std::map<std::string, std::vector<eval::SweepRow>> rows;
     std::map<std::string, std::vector<std::vector<eval::Scores>>> per_scan;
     std::vector<std::string> names;
@@ -238,12 +711,12 @@ int RunEval(int argc, char** argv) {
         if (!s.descriptors.at(d).sweep_reproduces_run) not_a_band.insert(d);
       }
     }
-    tuning_scans = static_cast<int>(names.size());
+    th.tuning_scans = static_cast<int>(names.size());
     for (const std::string& d : descriptors) {
       if (not_a_band.count(d)) {
         // Its own region stage ignores the band (e.g. absolute heights): nothing to tune.
         per_scan.erase(d);
-        choices[d].source += " (own region stage, not a band on its image: not tuned)";
+        th.choices[d].source += " (own region stage, not a band on its image: not tuned)";
         log::Info("tuning: " + d + " has its own region stage; it keeps its registered thresholds");
         continue;
       }
@@ -256,54 +729,145 @@ int RunEval(int argc, char** argv) {
       }
       char source[256];
       std::snprintf(source, sizeof(source), "tuned on %s (%d scans; best mean JSI there %.4f)",
-                    tune.c_str(), tuning_scans, *best->mean_jsi);
-      options.thresholds[d] = best->thresholds;
-      choices[d] = {best->thresholds, source};
+                    tune.c_str(), th.tuning_scans, *best->mean_jsi);
+      th.choices[d] = {best->thresholds, source};
     }
-    sweep_csv = "threshold_sweep.csv";
-    eval::WriteTextFile((fs::path(outdir) / sweep_csv).string(),
+    th.sweep_csv = "threshold_sweep.csv";
+    eval::WriteTextFile((fs::path(outdir) / th.sweep_csv).string(),
                         eval::SweepCsv(tune_options.sweep_grid, rows, names, per_scan));
   }
+  for (const auto& [d, c] : th.choices) options.thresholds[d] = c.thresholds;
+  if (thresholds_file.empty() && shard.whole())
+    eval::WriteTextFile(own_thresholds,
+                        ThresholdsFileJson(th, tuning_fingerprint, command)
+                                .dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  if (tune_only) {
+    if (!quiet) {
+      std::printf("thresholds -> %s\n", own_thresholds.c_str());
+      for (const auto& [d, c] : th.choices)
+        std::printf("  %-18s %.2f .. %.2f  (%s)\n", d.c_str(), c.thresholds.lower, c.thresholds.upper,
+                    c.source.c_str());
+    }
+    return 0;
+  }
 
-  std::string command = "ironkit";
-  for (int i = 0; i < argc; ++i) command += std::string(" ") + (i == 0 ? "eval" : argv[i]);
+  Figures figures;
+#ifdef IRONKIT_HAVE_RENDER
+  figures.names = no_figures ? std::vector<std::string>{} : SplitList(figures_arg);
+  figures.charts = !no_figures;
+  for (const std::string& f : figures.names) {
+    if (!render::IsScanFigure(f)) {
+      std::fprintf(stderr, "ironkit eval: unknown figure '%s'\n", f.c_str());
+      return 2;
+    }
+  }
+#else
+  (void)no_figures;
+  (void)figures_arg;
+#endif
 
   bool all_passed = true;
   for (std::size_t k = 0; k < sets.size(); ++k) {
     const eval::Dataset& set = sets[k];
-    const std::string out = sets.size() == 1 ? outdir : (fs::path(outdir) / set.name).string();
+    const std::string out = out_of(set);
     fs::create_directories(out, ec);
     eval::ReportInputs inputs;
     inputs.command_line = command;
-    inputs.thresholds = choices;
+    inputs.thresholds = th.choices;
     inputs.tuning_split = tune;
-    inputs.tuning_scans = tuning_scans;
-    inputs.sweep_csv = sweep_csv.empty() ? "" : (sets.size() == 1 ? sweep_csv : "../" + sweep_csv);
+    inputs.tuning_scans = th.tuning_scans;
+    inputs.sweep_csv = th.sweep_csv.empty() ? "" : (sets.size() == 1 ? th.sweep_csv : "../" + th.sweep_csv);
     inputs.machine = eval::DetectMachine();
     inputs.jobs = jobs;
     inputs.threads_per_run = threads_per_run;
-    for (const std::string& d : descriptors)
-      inputs.options[d] = ToJson(eval::OptionsFor(d, set, nullptr, options));
+    nlohmann::json run_options = nlohmann::json::object();
+    for (const std::string& d : descriptors) {
+      // Without "threads": results do not depend on it (the machine section tells the threads).
+      run_options[d] = OptionsJsonWithoutThreads(eval::OptionsFor(d, set, nullptr, options));
+      inputs.options[d] = run_options[d];
+    }
+    const nlohmann::json fingerprint = {
+        {"format", 1},
+        {"build", build},
+        {"descriptors", descriptors},
+        {"options", run_options},
+        {"thresholds", ChoicesJson(th.choices)},
+        {"labels", {{"field", options.labels.field},
+                    {"png_min_height", options.labels.png_min_height},
+                    {"png_max_height", options.labels.png_max_height}}},
+        {"use_dataset_up", options.use_dataset_up},
+        {"use_dataset_label_field", options.use_dataset_label_field},
+        {"dataset", fs::absolute(set.root).lexically_normal().string()},
+        {"dataset_manifest", set.manifest_json},
+        {"figures", figures.names}};
+
+    // This run's scans (a shard's, or all) and those its log already holds (--resume).
+    std::vector<eval::DatasetScan> mine;
+    for (const eval::DatasetScan& e : set.scans)
+      if (shard.whole() || eval::ShardOf(e.name, shard.count) == shard.index) mine.push_back(e);
+    const std::string log_path = eval::ResultsLogPath(out, shard);
+    std::map<std::string, eval::ScanEval> finished;
+    std::optional<std::size_t> keep_bytes;
+    if (resume && fs::exists(log_path, ec)) {
+      const eval::ResultsLog previous = eval::ReadResultsLog(log_path);
+      for (const std::string& w : previous.warnings) log::Warning(w);
+      const nlohmann::json& h = previous.header();
+      std::vector<std::string> diff = eval::JsonDifferences(h.value("fingerprint", nlohmann::json()), fingerprint);
+      if (h.value("shard", nlohmann::json()) != nlohmann::json{{"index", shard.index}, {"count", shard.count}})
+        diff.insert(diff.begin(), "shard: " + h.value("shard", nlohmann::json()).dump() + " vs " + shard.Label());
+      if (!diff.empty()) {
+        std::fprintf(stderr,
+                     "ironkit eval: --resume: %s was written with other options, build or thresholds "
+                     "(log vs this run):%s\n  resume with the same command, or run without --resume "
+                     "(or with another -o) to start over\n",
+                     log_path.c_str(), DiffLines(diff).c_str());
+        return 2;
+      }
+      for (const eval::DatasetScan& e : mine) {
+        auto it = previous.scans.find(e.name);
+        if (it != previous.scans.end()) finished.emplace(e.name, eval::ScanEvalFromJson(it->second, e, out));
+      }
+      keep_bytes = previous.good_bytes;
+      log::Info("--resume: " + std::to_string(finished.size()) + " of " + std::to_string(mine.size()) +
+                " scans already in " + log_path);
+    } else if (resume) {
+      log::Info("--resume: no results log " + log_path + " yet; starting from the first scan");
+    }
+    eval::Dataset todo = set;
+    todo.scans.clear();
+    for (const eval::DatasetScan& e : mine)
+      if (!finished.count(e.name)) todo.scans.push_back(e);
+
+    const nlohmann::json header = {
+        {"kind", "header"},
+        {"format", 1},
+        {"fingerprint", fingerprint},
+        {"shard", {{"index", shard.index}, {"count", shard.count}}},
+        {"dataset_path", fs::absolute(set.root).lexically_normal().string()},
+        {"dataset_root", set.root},
+        {"descriptors", descriptors},
+        {"scans_in_shard", mine.size()},
+        {"resumed_scans", finished.size()},
+        {"report", ReportInputsJson(inputs, gates, reference, figures)},
+        {"machine", MachineJson(inputs.machine)},
+        {"started_utc", UtcNow()}};
+    eval::ResultsLogWriter writer(log_path, header, keep_bytes);
 
     eval::EvalOptions run = options;
-    run.on_scan_done = [&](std::size_t done, std::size_t total, const eval::ScanEval& s) {
-      std::string line = "[eval] " + Bar(done, total) + " " + s.entry.name + " " + s.status;
+    run.should_stop = &StopSignals::Stopped;
+    run.on_scan_done = [&](std::size_t done, std::size_t, const eval::ScanEval& s) {
+      writer.Append(eval::ScanEvalToJson(s, out));
+      std::string line = "[eval] " + Bar(finished.size() + done, mine.size()) + " " + s.entry.name + " " + s.status;
       for (const auto& [d, e] : s.descriptors) line += " " + d + "=" + Pct(e.scores.jsi);
       log::Progress(line);
     };
 #ifdef IRONKIT_HAVE_RENDER
-    std::vector<std::string> figure_names = no_figures ? std::vector<std::string>{} : SplitList(figures_arg);
-    for (const std::string& f : figure_names) {
-      if (!render::IsScanFigure(f)) {
-        std::fprintf(stderr, "ironkit eval: unknown figure '%s'\n", f.c_str());
-        return 2;
-      }
-    }
-    if (!figure_names.empty()) {
+    if (!figures.names.empty()) {
       const std::string fig_dir = (fs::path(out) / "figures").string();
       fs::create_directories(fig_dir, ec);
-      run.figures = [&, fig_dir](const eval::DatasetScan& entry, const Scan& scan, const std::string& d,
-                                 const PerceptionResult& result, const eval::Labels& labels) {
+      const std::vector<std::string> figure_names = figures.names;
+      run.figures = [fig_dir, figure_names](const eval::DatasetScan& entry, const Scan& scan, const std::string& d,
+                                            const PerceptionResult& result, const eval::Labels& labels) {
         render::FigureOptions fo;
         fo.width = 640;
         fo.height = 480;
@@ -319,76 +883,49 @@ int RunEval(int argc, char** argv) {
         return files;
       };
     }
-#else
-    (void)no_figures;
 #endif
-    log::Info("evaluating " + set.root + " (" + std::to_string(set.scans.size()) + " scans, " +
+    log::Info("evaluating " + set.root + " (" + std::to_string(todo.scans.size()) + " scans" +
+              (shard.whole() ? "" : " of shard " + shard.Label()) +
+              (finished.empty() ? "" : ", " + std::to_string(finished.size()) + " already done") + ", " +
               Join(descriptors) + ")");
-    const eval::DatasetEval result = eval::EvaluateDataset(set, run);
-    for (const eval::ScanEval& s : result.scans)
-      if (!s.figures.empty()) inputs.figures.per_scan[s.entry.name] = s.figures;
-#ifdef IRONKIT_HAVE_RENDER
-    if (!no_figures && !result.scans.empty()) {
-      // Table I as charts: per-experiment JSI and descriptor time, one bar group per scan.
-      const std::string fig_dir = (fs::path(out) / "figures").string();
-      fs::create_directories(fig_dir, ec);
-      render::BarChart jsi{"Table I: JSI per experiment", "experiment", "JSI (%)", {}, {}};
-      render::BarChart time{"Table I: descriptor time per experiment", "experiment", "normals + descriptor (s)", {}, {}};
-      for (std::size_t i = 0; i < result.scans.size(); ++i) {
-        jsi.categories.push_back("#" + std::to_string(i + 1));
-        time.categories.push_back("#" + std::to_string(i + 1));
-      }
-      for (const std::string& d : descriptors) {
-        render::BarSeries js{d, {}}, ts{d, {}};
-        for (const eval::ScanEval& sc : result.scans) {
-          const auto it = sc.descriptors.find(d);
-          const bool has = it != sc.descriptors.end();
-          js.values.push_back(has && it->second.scores.jsi ? 100.0 * *it->second.scores.jsi : 0.0);
-          ts.values.push_back(has && it->second.descriptor_time_s ? *it->second.descriptor_time_s : 0.0);
-        }
-        jsi.series.push_back(js);
-        time.series.push_back(ts);
-      }
-      try {
-        render::FigureOptions fo;
-        fo.width = 1000;
-        fo.height = 500;
-        const std::string jsi_png = (fs::path(fig_dir) / "table1_jsi.png").string();
-        const std::string time_png = (fs::path(fig_dir) / "table1_time.png").string();
-        render::WriteFigure(jsi_png, render::RenderBarChart(jsi, fo));
-        render::WriteFigure(time_png, render::RenderBarChart(time, fo));
-        inputs.figures.global = {jsi_png, time_png};
-      } catch (const std::exception& e) {
-        log::Warning(std::string("charts failed: ") + e.what());
-      }
-    }
-#endif
+    const eval::DatasetEval ran = eval::EvaluateDataset(todo, run);
+    if (!ran.interrupted) writer.Append({{"kind", "done"}, {"scans", mine.size()}, {"finished_utc", UtcNow()}});
 
-    // Gates.
-    for (const eval::Gate& g : parsed_gates) {
-      const eval::GateOutcome o = eval::EvaluateGate(g, [&](const eval::GateMetric& m) {
-        return eval::SummaryValue(m.reference ? reference_summary : result.summary, m.descriptor, m.field);
-      });
-      inputs.gates.push_back((sets.size() > 1 ? set.name + ": " : std::string()) + o.message);
-      if (!o.passed) {
+    // Every finished scan of this run, in dataset order.
+    eval::DatasetEval result;
+    result.dataset = set;
+    result.descriptors = descriptors;
+    result.interrupted = ran.interrupted;
+    std::map<std::string, const eval::ScanEval*> by_name;
+    for (const eval::ScanEval& s : ran.scans) by_name[s.entry.name] = &s;
+    for (const auto& [name, s] : finished) by_name[name] = &s;
+    for (const eval::DatasetScan& e : mine)
+      if (by_name.count(e.name)) result.scans.push_back(*by_name.at(e.name));
+    result.summary = eval::Summarize(result.scans, descriptors);
+
+    if (!shard.whole()) {
+      if (!quiet)
+        std::printf("shard %s of %s: %zu of %zu scans done (%zu from the log) -> %s%s\n", shard.Label().c_str(),
+                    set.root.c_str(), result.scans.size(), mine.size(), finished.size(), log_path.c_str(),
+                    ran.interrupted ? " (interrupted: rerun with --resume)" : "");
+    } else {
+      if (ran.interrupted)
+        inputs.notes.push_back("Interrupted (" + StopSignals::Name() + "): " + std::to_string(result.scans.size()) +
+                               " of " + std::to_string(mine.size()) +
+                               " scans finished; this report covers those only. The same command with "
+                               "--resume evaluates the rest.");
+      if (!finished.empty())
+        inputs.notes.push_back("Resumed: " + std::to_string(finished.size()) + " scan(s) came from " +
+                               log_path + " of an earlier run.");
+      if (!FinishReport(out, result, inputs, parsed_gates, reference_summary,
+                        sets.size() > 1 ? set.name + ": " : std::string(), figures.charts, quiet))
         all_passed = false;
-        std::fprintf(stderr, "ironkit eval: %s%s\n", sets.size() > 1 ? (set.name + ": ").c_str() : "",
-                     o.message.c_str());
-      }
     }
-    eval::WriteReport(out, result, inputs);
-
-    if (!quiet) {
-      std::printf("%s: %zu scans -> %s\n", set.root.c_str(), result.scans.size(), out.c_str());
-      for (const std::string& d : descriptors) {
-        const eval::DescriptorSummary& s = result.summary.at(d);
-        std::printf("  %-18s mean JSI %-9s (%d/%d scored)  mean descriptor time %s s\n", d.c_str(),
-                    Pct(s.mean_jsi).c_str(), s.scored_scans, s.scans,
-                    s.mean_descriptor_time_s ? std::to_string(*s.mean_descriptor_time_s).c_str() : "n/a");
-      }
-      for (const eval::ScanEval& s : result.scans)
-        if (s.status != "ok") std::printf("  %s: %s %s\n", s.entry.name.c_str(), s.status.c_str(), s.message.c_str());
-      for (const std::string& g : inputs.gates) std::printf("  %s\n", g.c_str());
+    if (ran.interrupted) {
+      std::fprintf(stderr, "ironkit eval: %s: stopped after %zu of %zu scans; every finished scan is in %s; "
+                           "the same command with --resume continues\n",
+                   StopSignals::Name().c_str(), result.scans.size(), mine.size(), log_path.c_str());
+      return StopSignals::ExitCode();
     }
   }
   return all_passed ? 0 : kExitGateFailed;

@@ -1,0 +1,185 @@
+#!/usr/bin/env bash
+# ctest `slurm_eval` (label slurm): `ironkit eval --slurm` on a real one-node Slurm cluster.
+# Starts munged, slurmctld and slurmd (Debian 12's munge + slurm-wlm, installed by
+# scripts/install-deps.sh) in a scratch folder with their own socket, ports, state and logs;
+# generates 24 small scans (+ 2 tuning scans) with `ironkit synth`; then
+#   1. evaluates them in one process and as a Slurm array of 4 shards (tune job, array,
+#      merge job afterok, watch job afterany): the merged report equals the one-process run
+#      (results.json and results.csv, but timings, machine, command and notes);
+#   2. submits again and kills one array task mid-way (scancel, after its first finished scan):
+#      the watch job resubmits that shard with --resume, which redoes only its unfinished scans,
+#      and the new merge job's report equals the one-process run again.
+# Every wait is bounded; the daemons are stopped by pid when the script ends. Exits 77 (ctest:
+# skipped) with a message when the Slurm or munge binaries are absent or not run as root.
+# Usage: slurm_eval_test.sh IRONKIT_BINARY   (IRONKIT_KEEP_SCRATCH=1 keeps the scratch folder)
+set -euo pipefail
+IRONKIT=$(readlink -f "$1")
+PY=/usr/bin/python3
+for b in /usr/sbin/slurmctld /usr/sbin/slurmd /usr/sbin/munged sbatch squeue scancel; do
+  if ! command -v "$b" >/dev/null 2>&1; then
+    echo "SKIP: $b not found (Debian: apt-get install slurm-wlm munge, as scripts/install-deps.sh does)"
+    exit 77
+  fi
+done
+if [ "$(id -u)" != 0 ]; then
+  echo "SKIP: the throw-away Slurm cluster runs its daemons as root; run as root"
+  exit 77
+fi
+
+SCRATCH=$(mktemp -d /tmp/ironkit_slurm.XXXXXX)
+export SLURM_CONF=$SCRATCH/slurm.conf
+stop_daemons() {
+  set +e
+  squeue -h -o %i 2>/dev/null | xargs -r scancel 2>/dev/null
+  for f in slurmd.pid slurmctld.pid munge/munged.pid; do
+    [ -f "$SCRATCH/$f" ] || continue
+    pid=$(cat "$SCRATCH/$f")
+    kill "$pid" 2>/dev/null
+    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    kill -9 "$pid" 2>/dev/null
+  done
+  if [ "${IRONKIT_KEEP_SCRATCH:-0}" = 1 ]; then echo "scratch kept: $SCRATCH"; else rm -rf "$SCRATCH"; fi
+}
+trap stop_daemons EXIT
+fail() {
+  echo "FAIL: $*"
+  squeue 2>&1 | head -20
+  for f in "$SCRATCH"/*/slurm/logs/*.out; do [ -f "$f" ] && { echo "--- $f"; tail -5 "$f"; }; done
+  tail -20 "$SCRATCH/ctld.log" 2>/dev/null
+  exit 1
+}
+
+# --- a one-node cluster (see ../shared/slurm-local.md) ---
+mkdir -p "$SCRATCH/munge" "$SCRATCH/state" "$SCRATCH/spool"
+chmod 755 "$SCRATCH" "$SCRATCH/munge"
+dd if=/dev/urandom of="$SCRATCH/munge/munge.key" bs=1024 count=1 status=none
+chmod 400 "$SCRATCH/munge/munge.key"
+/usr/sbin/munged --force --socket="$SCRATCH/munge/socket" --key-file="$SCRATCH/munge/munge.key" \
+  --log-file="$SCRATCH/munge/munged.log" --pid-file="$SCRATCH/munge/munged.pid" \
+  --seed-file="$SCRATCH/munge/munged.seed"
+host=$(hostname -s)
+port=$((20000 + ($$ % 20000) * 2))
+mem=$(awk '/MemTotal/ {print int($2 / 1024 * 0.8)}' /proc/meminfo)
+cat >"$SLURM_CONF" <<EOF
+ClusterName=ironkit$$
+SlurmctldHost=$host
+SlurmctldPort=$port
+SlurmdPort=$((port + 1))
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+AuthInfo=socket=$SCRATCH/munge/socket
+CredType=cred/munge
+StateSaveLocation=$SCRATCH/state
+SlurmdSpoolDir=$SCRATCH/spool
+SlurmctldPidFile=$SCRATCH/slurmctld.pid
+SlurmdPidFile=$SCRATCH/slurmd.pid
+SlurmctldLogFile=$SCRATCH/ctld.log
+SlurmdLogFile=$SCRATCH/d.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+SchedulerType=sched/backfill
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+ReturnToService=2
+MinJobAge=600
+KillWait=10
+NodeName=$host CPUs=$(nproc) RealMemory=$mem State=UNKNOWN
+PartitionName=main Nodes=$host Default=YES MaxTime=INFINITE State=UP
+EOF
+/usr/sbin/slurmctld -f "$SLURM_CONF"
+/usr/sbin/slurmd -f "$SLURM_CONF"
+for _ in $(seq 100); do sinfo -h -o %T 2>/dev/null | grep -q idle && break; sleep 0.2; done
+sinfo -h -o %T | grep -q idle || fail "the node did not come up idle"
+echo "cluster up: $(sinfo -h -o '%P %D %T %c')"
+
+# --- data: 24 small scans, 2 tuning scans ---
+"$IRONKIT" synth "$SCRATCH/data" --preset mixed --count 24 --points 15000 -q
+"$IRONKIT" synth "$SCRATCH/tune" --preset tune --count 2 --seed 5 --points 15000 -q
+COMMON=("$SCRATCH/data" --tune "$SCRATCH/tune" --descriptors wild,height --no-figures -q)
+t0=$(date +%s.%N)
+"$IRONKIT" eval "${COMMON[@]}" -o "$SCRATCH/one"
+echo "one process: $(awk "BEGIN {print $(date +%s.%N) - $t0}") s"
+
+compare() {  # merged folder vs the one-process folder
+  "$PY" - "$SCRATCH/one" "$1" <<'EOF'
+import csv, json, sys
+def stable(d):
+    j = json.load(open(d + "/results.json"))
+    for k in ("machine", "command", "notes"): j.pop(k, None)
+    for s in j["scans"]:
+        for e in s["descriptors"].values():
+            e.pop("descriptor_time_s", None); e.pop("total_time_s", None)
+    for s in j["summary"].values():
+        s.pop("mean_descriptor_time_s", None); s.pop("mean_total_time_s", None)
+    return j
+def rows(d):
+    r = list(csv.reader(open(d + "/results.csv")))
+    drop = {r[0].index("descriptor_time_s"), r[0].index("total_time_s")}
+    return [[c for i, c in enumerate(row) if i not in drop] for row in r]
+a, b = stable(sys.argv[1]), stable(sys.argv[2])
+if a != b:
+    for k in a:
+        if a.get(k) != b.get(k): print("differs:", k)
+    sys.exit("merged results.json differs from the one-process run")
+if rows(sys.argv[1]) != rows(sys.argv[2]): sys.exit("merged results.csv differs from the one-process run")
+print("merged == one process:", len(a["scans"]), "scans,",
+      {d: s["mean_jsi"] for d, s in a["summary"].items()})
+EOF
+}
+
+wait_merged() {  # OUT TIMEOUT_S: the merge wrote the report and no job is left
+  local deadline=$(($(date +%s) + $2))
+  while [ "$(date +%s)" -lt "$deadline" ]; do
+    if [ -f "$1/results.json" ] && [ -z "$(squeue -h -o %i)" ]; then return 0; fi
+    sleep 0.5
+  done
+  fail "no merged report in $1 within $2 s"
+}
+
+# --- 1. an array of 4 shards, merged ---
+t0=$(date +%s.%N)
+"$IRONKIT" eval "${COMMON[@]}" -o "$SCRATCH/s1" --slurm --array-size 4 | tee "$SCRATCH/s1.submit"
+grep -q "^shards job [0-9]*" "$SCRATCH/s1.submit" || fail "no array job id printed"
+grep -q "^merge job [0-9]*" "$SCRATCH/s1.submit" || fail "no merge job id printed"
+wait_merged "$SCRATCH/s1" 240
+echo "slurm array of 4: $(awk "BEGIN {print $(date +%s.%N) - $t0}") s"
+compare "$SCRATCH/s1" || fail "run 1"
+[ "$(grep -c '^shards' "$SCRATCH/s1/slurm/jobs.txt")" = 1 ] || fail "run 1 resubmitted shards though none failed"
+
+# --- 2. one task killed mid-way, resubmitted with --resume ---
+"$IRONKIT" eval "${COMMON[@]}" -o "$SCRATCH/s2" --slurm --array-size 4 | tee "$SCRATCH/s2.submit"
+array=$(awk '/^shards job/ {print $3; exit}' "$SCRATCH/s2.submit" | tr -d :)
+killed=""
+deadline=$(($(date +%s) + 180))
+while [ -z "$killed" ] && [ "$(date +%s)" -lt "$deadline" ]; do
+  for i in 1 2 3 4; do
+    log="$SCRATCH/s2/shards/shard-0$i-of-04.jsonl"
+    [ -f "$log" ] || continue
+    n=$(grep -c '"kind":"scan"' "$log" || true)
+    total=$("$PY" -c 'import json,sys; print(json.loads(open(sys.argv[1]).readline())["scans_in_shard"])' "$log" 2>/dev/null || echo 0)
+    if [ "$n" -ge 1 ] && [ "$total" -ge $((n + 2)) ] && ! grep -q '"kind":"done"' "$log"; then
+      scancel "${array}_$i"
+      killed=$i
+      echo "killed task ${array}_$i after $n of $total scans"
+      break
+    fi
+  done
+  sleep 0.05
+done
+[ -n "$killed" ] || fail "no task was caught mid-way (every shard finished too fast or none started)"
+wait_merged "$SCRATCH/s2" 240
+compare "$SCRATCH/s2" || fail "run 2"
+grep -q "^shards .* array $killed of 4" "$SCRATCH/s2/slurm/jobs.txt" || fail "shard $killed was not resubmitted: $(cat "$SCRATCH/s2/slurm/jobs.txt")"
+"$PY" - "$SCRATCH/s2/shards/shard-0$killed-of-04.jsonl" <<'EOF' || fail "the resubmitted shard's log"
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1])]
+heads = [l for l in lines if l["kind"] == "header"]
+scans = [l["scan"] for l in lines if l["kind"] == "scan"]
+assert len(heads) == 2, f"{len(heads)} headers: the resubmitted task did not resume"
+assert len(scans) == len(set(scans)) == heads[0]["scans_in_shard"], "a scan redone or missing"
+assert heads[1]["resumed_scans"] >= 1, "the resumed task redid the finished scans"
+print(f"shard resumed: {heads[1]['resumed_scans']} of {len(scans)} scans kept from the killed task")
+EOF
+echo "PASS"
