@@ -6,11 +6,13 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "core/check.h"
+#include "io/read_util.h"
 #include "io/scan_io.h"
 
 namespace ironkit {
@@ -64,14 +66,18 @@ struct Element {
 
 enum class Format { kAscii, kBinaryLE, kBinaryBE };
 
+bool IsInteger(Scalar s) { return s != Scalar::kFloat32 && s != Scalar::kFloat64; }
+
 // Reads typed binary values from a buffer with bounds checks.
 class BinaryCursor {
  public:
   BinaryCursor(const char* data, std::size_t size, bool swap, const std::string& file)
       : data_(data), size_(size), swap_(swap), file_(file) {}
+  void BeginRecord(const std::string&, std::size_t) {}
+  void EndRecord() {}
   double Read(Scalar s) {
     const int n = SizeOf(s);
-    if (pos_ + n > size_) throw FileError(file_, "truncated: binary data ends early");
+    if (size_ - pos_ < static_cast<std::size_t>(n)) throw FileError(file_, "truncated: binary data ends early");
     char b[8];
     std::memcpy(b, data_ + pos_, n);
     if (swap_) std::reverse(b, b + n);
@@ -88,10 +94,26 @@ class BinaryCursor {
     }
     return 0;
   }
+  // A list's length, checked against the bytes left before anything is allocated for it.
+  std::size_t ReadListCount(const Property& prop) {
+    const double n = Read(prop.count_type);
+    if (n < 0) throw FileError(file_, "negative list length " + std::to_string(static_cast<long long>(n)) + " in '" + prop.name + "'");
+    const auto count = static_cast<std::size_t>(n);
+    if (count > (size_ - pos_) / static_cast<std::size_t>(SizeOf(prop.type)))
+      throw FileError(file_, "truncated: list '" + prop.name + "' of " + std::to_string(count) +
+                                 " items is longer than the " + std::to_string(size_ - pos_) + " bytes left");
+    return count;
+  }
   void Skip(Scalar s) {
-    const int n = SizeOf(s);
-    if (pos_ + n > size_) throw FileError(file_, "truncated: binary data ends early");
+    const auto n = static_cast<std::size_t>(SizeOf(s));
+    if (size_ - pos_ < n) throw FileError(file_, "truncated: binary data ends early");
     pos_ += n;
+  }
+  std::size_t left() const { return size_ - pos_; }
+  void Finish() const {
+    if (pos_ != size_)
+      throw FileError(file_, std::to_string(size_ - pos_) + " bytes of trailing data after the last element "
+                             "(the header's counts do not match the body)");
   }
 
  private:
@@ -102,30 +124,80 @@ class BinaryCursor {
   std::string file_;
 };
 
-// Reads whitespace-separated ascii values with line-independent tokenising.
+// Reads ascii records: one element per line, whitespace-separated values (CRLF accepted).
 class AsciiCursor {
  public:
-  AsciiCursor(const char* data, std::size_t size, const std::string& file)
-      : p_(data), end_(data + size), file_(file) {}
+  AsciiCursor(const char* data, std::size_t size, const std::string& file, int first_line)
+      : p_(data), end_(data + size), file_(file), line_(first_line - 1) {}
+  // Moves to the next non-blank line, which must hold `element` record `index`.
+  void BeginRecord(const std::string& element, std::size_t index) {
+    element_ = &element;
+    index_ = index;
+    while (p_ < end_) {
+      const char* q = p_;
+      while (q < end_ && IsBlank(*q)) ++q;
+      if (q < end_ && *q == '\n') {
+        p_ = q + 1;
+        ++line_;
+        continue;
+      }
+      p_ = q;
+      break;
+    }
+    ++line_;
+    if (p_ >= end_)
+      throw FileError(file_, "truncated: ascii data ends at " + element + " " + std::to_string(index) +
+                                 " of the header's count");
+  }
   double Read(Scalar) {
-    while (p_ < end_ && std::isspace(static_cast<unsigned char>(*p_))) ++p_;
-    if (p_ >= end_) throw FileError(file_, "truncated: ascii data ends early");
-    char* stop = nullptr;
-    std::string token;
+    while (p_ < end_ && IsBlank(*p_)) ++p_;
+    if (p_ >= end_ || *p_ == '\n')
+      throw FileError(file_, "truncated or malformed: " + *element_ + " " + std::to_string(index_) + " (line " +
+                                 std::to_string(line_) + ") has too few values");
     const char* start = p_;
-    while (p_ < end_ && !std::isspace(static_cast<unsigned char>(*p_))) ++p_;
-    token.assign(start, p_);
-    double v = std::strtod(token.c_str(), &stop);
+    while (p_ < end_ && !IsBlank(*p_) && *p_ != '\n') ++p_;
+    const std::string token(start, p_);
+    char* stop = nullptr;
+    const double v = std::strtod(token.c_str(), &stop);
     if (stop == token.c_str() || *stop != '\0')
-      throw FileError(file_, "malformed ascii value '" + token + "'");
+      throw FileError(file_, "malformed ascii value '" + io_internal::EscapeForMessage(token, 40) + "' at line " +
+                                 std::to_string(line_));
     return v;
   }
+  std::size_t ReadListCount(const Property& prop) {
+    const double n = Read(prop.count_type);
+    if (!(n >= 0) || n != std::floor(n))
+      throw FileError(file_, "bad list length at line " + std::to_string(line_) + " in '" + prop.name + "'");
+    // Each item takes at least two bytes ("0 ").
+    if (n > static_cast<double>(end_ - p_) / 2 + 1)
+      throw FileError(file_, "truncated: list '" + prop.name + "' at line " + std::to_string(line_) +
+                                 " is longer than the data left");
+    return static_cast<std::size_t>(n);
+  }
   void Skip(Scalar s) { Read(s); }
+  void EndRecord() {
+    while (p_ < end_ && IsBlank(*p_)) ++p_;
+    if (p_ < end_ && *p_ != '\n')
+      throw FileError(file_, "malformed: " + *element_ + " " + std::to_string(index_) + " (line " +
+                                 std::to_string(line_) + ") has more values than the header's properties");
+    if (p_ < end_) ++p_;
+  }
+  std::size_t left() const { return static_cast<std::size_t>(end_ - p_); }
+  void Finish() const {
+    for (const char* q = p_; q < end_; ++q)
+      if (!IsBlank(*q) && *q != '\n')
+        throw FileError(file_, "trailing data after the last element (line " + std::to_string(line_ + 1) +
+                                   "; the header's counts do not match the body)");
+  }
 
  private:
+  static bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
   const char* p_;
   const char* end_;
   std::string file_;
+  int line_;
+  const std::string* element_ = nullptr;
+  std::size_t index_ = 0;
 };
 
 bool IsLittleEndianHost() {
@@ -173,20 +245,22 @@ void ReadBody(Cursor& cur, const std::vector<Element>& elements, const std::stri
       if (has_n) scan.normals.reserve(el.count);
       std::vector<double> row(el.properties.size());
       for (std::size_t v = 0; v < el.count; ++v) {
+        cur.BeginRecord(el.name, v);
         for (std::size_t p = 0; p < el.properties.size(); ++p) {
           const Property& prop = el.properties[p];
           if (prop.is_list) {
-            const auto n = static_cast<std::size_t>(cur.Read(prop.count_type));
+            const std::size_t n = cur.ReadListCount(prop);
             for (std::size_t k = 0; k < n; ++k) cur.Skip(prop.type);
             row[p] = 0;
           } else {
             row[p] = cur.Read(prop.type);
           }
         }
+        cur.EndRecord();
         for (std::size_t e = 0; e < extra.size(); ++e) (*extra_out[e])[v] = row[extra[e]];
         const Vec3f pt(static_cast<float>(row[ix]), static_cast<float>(row[iy]),
                        static_cast<float>(row[iz]));
-        if (!pt.allFinite()) {
+        if (!io_internal::IsUsablePoint(pt)) {
           ++scan.dropped_nonfinite;
           continue;
         }
@@ -196,9 +270,9 @@ void ReadBody(Cursor& cur, const std::vector<Element>& elements, const std::stri
           const auto to8 = [&](int i) {
             // Colours stored as float in [0,1] are rescaled; integer types are taken as 0-255.
             double c = row[i];
-            if (el.properties[i].type == Scalar::kFloat32 || el.properties[i].type == Scalar::kFloat64)
-              c *= 255.0;
-            return static_cast<std::uint8_t>(std::clamp(std::lround(c), 0L, 255L));
+            if (!IsInteger(el.properties[i].type)) c *= 255.0;
+            if (!std::isfinite(c)) c = 0;
+            return static_cast<std::uint8_t>(std::clamp(c, 0.0, 255.0) + 0.5);
           };
           scan.colors.push_back({to8(ir), to8(ig), to8(ib)});
         }
@@ -210,50 +284,68 @@ void ReadBody(Cursor& cur, const std::vector<Element>& elements, const std::stri
       const Property* list = nullptr;
       for (const Property& p : el.properties)
         if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) list = &p;
-      scan.faces.reserve(el.count);
+      std::vector<std::uint32_t> idx;
       for (std::size_t f = 0; f < el.count; ++f) {
+        cur.BeginRecord(el.name, f);
         for (const Property& prop : el.properties) {
           if (!prop.is_list) {
             cur.Skip(prop.type);
             continue;
           }
-          const auto n = static_cast<std::size_t>(cur.Read(prop.count_type));
-          std::vector<std::uint32_t> idx(n);
-          for (std::size_t k = 0; k < n; ++k) idx[k] = static_cast<std::uint32_t>(cur.Read(prop.type));
-          if (&prop != list) continue;
-          for (std::size_t k = 2; k < n; ++k) {  // fan-triangulate polygons
-            std::array<std::uint32_t, 3> tri{idx[0], idx[k - 1], idx[k]};
-            for (std::uint32_t t : tri)
-              if (t >= scan.input_vertex_count)
-                throw FileError(path, "face " + std::to_string(f) + " references vertex " +
-                                          std::to_string(t) + " of " +
-                                          std::to_string(scan.input_vertex_count));
-            scan.faces.push_back(tri);
+          const std::size_t n = cur.ReadListCount(prop);
+          idx.resize(n);
+          for (std::size_t k = 0; k < n; ++k) {
+            const double i = cur.Read(prop.type);
+            if (!(i >= 0) || i >= 4294967295.0)
+              throw FileError(path, "face " + std::to_string(f) + " has vertex index " +
+                                        std::to_string(static_cast<long long>(i)) + " (negative or too large)");
+            idx[k] = static_cast<std::uint32_t>(i);
           }
+          if (&prop != list) continue;
+          for (std::size_t k = 2; k < n; ++k)  // fan-triangulate polygons
+            scan.faces.push_back({idx[0], idx[k - 1], idx[k]});
         }
+        cur.EndRecord();
       }
     } else {
-      for (std::size_t i = 0; i < el.count; ++i)
+      for (std::size_t i = 0; i < el.count; ++i) {
+        cur.BeginRecord(el.name, i);
         for (const Property& prop : el.properties) {
           if (prop.is_list) {
-            const auto n = static_cast<std::size_t>(cur.Read(prop.count_type));
+            const std::size_t n = cur.ReadListCount(prop);
             for (std::size_t k = 0; k < n; ++k) cur.Skip(prop.type);
           } else {
             cur.Skip(prop.type);
           }
         }
+        cur.EndRecord();
+      }
     }
   }
+  cur.Finish();
+  for (std::size_t f = 0; f < scan.faces.size(); ++f)
+    for (std::uint32_t t : scan.faces[f])
+      if (t >= scan.input_vertex_count)
+        throw FileError(path, "face " + std::to_string(f) + " references vertex " + std::to_string(t) + " of " +
+                                  std::to_string(scan.input_vertex_count));
+}
+
+// The smallest number of bytes (binary) or characters (ascii: "v " per value) one record of
+// `el` can take; lists count as empty.
+std::size_t MinRecordSize(const Element& el, Format format) {
+  std::size_t s = 0;
+  for (const Property& p : el.properties)
+    s += format == Format::kAscii ? 2 : static_cast<std::size_t>(SizeOf(p.is_list ? p.count_type : p.type));
+  return s;
 }
 
 }  // namespace
 
 Scan ReadPly(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path, "cannot open file (missing or unreadable)");
-  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (content.empty()) throw FileError(path, "empty file");
-  if (content.compare(0, 3, "ply") != 0) throw FileError(path, "not a PLY file (no 'ply' magic)");
+  using io_internal::EscapeForMessage;
+  const std::string content = io_internal::ReadRegularFile(path);
+  if (content.compare(0, 4, "ply\n") != 0 && content.compare(0, 5, "ply\r\n") != 0)
+    throw FileError(path, "not a PLY file (first line is not 'ply')");
 
   // Header.
   std::size_t pos = 0;
@@ -262,6 +354,9 @@ Scan ReadPly(const std::string& path) {
   std::vector<Element> elements;
   bool ended = false;
   int line_no = 0;
+  const auto bad_line = [&](const std::string& line, const std::string& why) {
+    return FileError(path, "header line " + std::to_string(line_no) + " '" + EscapeForMessage(line) + "': " + why);
+  };
   while (pos < content.size()) {
     std::size_t eol = content.find('\n', pos);
     if (eol == std::string::npos) break;
@@ -270,26 +365,34 @@ Scan ReadPly(const std::string& path) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream ls(line);
-    std::string word;
+    std::string word, extra;
     ls >> word;
-    if (word == "ply" || word == "comment" || word == "obj_info" || word.empty()) continue;
+    if (line_no == 1) continue;  // "ply", checked above
+    if (word == "comment" || word == "obj_info" || word.empty()) continue;
     if (word == "format") {
-      std::string f;
-      ls >> f;
+      std::string f, version;
+      ls >> f >> version;
+      if (have_format) throw bad_line(line, "a second format line");
       if (f == "ascii") format = Format::kAscii;
       else if (f == "binary_little_endian") format = Format::kBinaryLE;
       else if (f == "binary_big_endian") format = Format::kBinaryBE;
-      else throw FileError(path, "unknown PLY format '" + f + "'");
+      else throw bad_line(line, "unknown PLY format");
+      if (version != "1.0" || (ls >> extra)) throw bad_line(line, "expected 'format " + f + " 1.0'");
       have_format = true;
     } else if (word == "element") {
       Element el;
-      long long count = -1;
-      ls >> el.name >> count;
-      if (!ls || count < 0) throw FileError(path, "malformed header line " + std::to_string(line_no) + ": '" + line + "'");
+      std::string count_text;
+      ls >> el.name >> count_text;
+      std::uint64_t count = 0;
+      if (el.name.empty() || (ls >> extra) ||
+          !io_internal::ParseCount(count_text, std::numeric_limits<std::uint32_t>::max(), &count))
+        throw bad_line(line, "expected 'element NAME COUNT' with COUNT a whole number below 2^32");
+      for (const Element& e : elements)
+        if (e.name == el.name) throw bad_line(line, "a second '" + el.name + "' element");
       el.count = static_cast<std::size_t>(count);
       elements.push_back(el);
     } else if (word == "property") {
-      if (elements.empty()) throw FileError(path, "property before any element in header");
+      if (elements.empty()) throw bad_line(line, "property before any element");
       Property p;
       std::string t;
       ls >> t;
@@ -297,34 +400,54 @@ Scan ReadPly(const std::string& path) {
         std::string ct, it;
         ls >> ct >> it >> p.name;
         if (!ParseScalar(ct, &p.count_type) || !ParseScalar(it, &p.type))
-          throw FileError(path, "unknown list types in header line '" + line + "'");
+          throw bad_line(line, "unknown list types");
+        if (!IsInteger(p.count_type)) throw bad_line(line, "a list's length type must be an integer type");
         p.is_list = true;
       } else {
-        if (!ParseScalar(t, &p.type)) throw FileError(path, "unknown property type '" + t + "'");
+        if (!ParseScalar(t, &p.type)) throw bad_line(line, "unknown property type");
         ls >> p.name;
       }
-      if (p.name.empty()) throw FileError(path, "malformed header line '" + line + "'");
+      if (p.name.empty() || (ls >> extra)) throw bad_line(line, "expected 'property TYPE NAME'");
+      for (const Property& q : elements.back().properties)
+        if (q.name == p.name)
+          throw bad_line(line, "property '" + p.name + "' appears twice in element '" + elements.back().name + "'");
       elements.back().properties.push_back(p);
     } else if (word == "end_header") {
       ended = true;
       break;
     } else {
-      throw FileError(path, "malformed header line " + std::to_string(line_no) + ": '" + line + "'");
+      throw bad_line(line, "unknown header keyword");
     }
   }
-  if (!ended) throw FileError(path, "truncated or malformed header (no end_header)");
+  if (!ended) throw FileError(path, "truncated or malformed header (no end_header line)");
   if (!have_format) throw FileError(path, "header has no format line");
   const auto vertex_it = std::find_if(elements.begin(), elements.end(),
                                       [](const Element& e) { return e.name == "vertex"; });
   if (vertex_it == elements.end()) throw FileError(path, "no vertex element");
   if (vertex_it->count == 0) throw FileError(path, "empty cloud: 0 vertices");
 
+  // Sizes against the bytes present, before anything is allocated.
+  const std::size_t body_size = content.size() - pos;
+  {
+    std::size_t need = 0;
+    for (const Element& el : elements) {
+      if (el.properties.empty() && el.count > 0)
+        throw FileError(path, "element '" + el.name + "' has " + std::to_string(el.count) + " records but no properties");
+      const std::size_t rec = MinRecordSize(el, format);
+      const std::size_t left = body_size - std::min(need, body_size);
+      if (rec > 0 && el.count > left / rec)
+        throw FileError(path, "truncated: the header's " + std::to_string(el.count) + " " + el.name + " records need at least " +
+                                  std::to_string(static_cast<unsigned long long>(el.count) * rec) + (format == Format::kAscii ? " characters" : " bytes") +
+                                  ", the file has " + std::to_string(left) + " left");
+      need += el.count * rec;
+    }
+  }
+
   Scan scan;
   scan.source = path;
   const char* body = content.data() + pos;
-  const std::size_t body_size = content.size() - pos;
   if (format == Format::kAscii) {
-    AsciiCursor cur(body, body_size, path);
+    AsciiCursor cur(body, body_size, path, line_no + 1);
     ReadBody(cur, elements, path, scan);
   } else {
     const bool swap = (format == Format::kBinaryLE) != IsLittleEndianHost();
@@ -333,7 +456,7 @@ Scan ReadPly(const std::string& path) {
   }
   if (scan.points.empty())
     throw FileError(path, "no finite point: all " + std::to_string(scan.input_vertex_count) +
-                              " vertices are NaN/inf");
+                              " vertices are NaN/inf or beyond 1e6 m");
   return scan;
 }
 
