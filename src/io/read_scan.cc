@@ -3,11 +3,14 @@
 #include <filesystem>
 
 #include "core/check.h"
+#include "io/depth_frame.h"
 #include "io/scan_io.h"
 
 namespace ironkit {
 
-Scan ReadScan(const std::string& path) {
+Scan ReadScan(const std::string& path) { return ReadScan(path, DepthFrameOptions{}); }
+
+Scan ReadScan(const std::string& path, const DepthFrameOptions& frame) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   std::error_code ec;
@@ -17,7 +20,9 @@ Scan ReadScan(const std::string& path) {
   if (std::filesystem::is_directory(st)) throw FileError(path, "is a directory, not a scan file");
   if (ext == ".ply") return ReadPly(path);
   if (ext == ".pcd") return ReadPcd(path);
-  throw FileError(path, "unsupported extension '" + ext + "' (expected .ply or .pcd)");
+  if (IsDepthFramePath(path)) return ReadDepthFrame(path, frame);
+  throw FileError(path, "unsupported extension '" + ext +
+                            "' (expected .ply, .pcd, or a depth frame NAME.depth.png/.tif or NAME.intrinsics.json)");
 }
 
 }  // namespace ironkit
