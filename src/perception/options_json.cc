@@ -46,6 +46,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("plane.choice", o.plane.choice);
   f("segmentation.clusters", o.segmentation.clusters);
   f("segmentation.min_garment_thickness", o.segmentation.min_garment_thickness);
+  f("segmentation.depth_only_min_lift", o.segmentation.depth_only_min_lift);
   f("segmentation.min_cluster_share", o.segmentation.min_cluster_share);
   f("segmentation.spatial_weight", o.segmentation.spatial_weight);
   f("segmentation.colour_weight", o.segmentation.colour_weight);

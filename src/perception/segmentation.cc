@@ -32,6 +32,7 @@ void SegmentationOptions::Check() const {
                        "segmentation.cluster_tolerance_spacing_factor", cluster_tolerance_spacing_factor,
                        ">= 0 (0 = the paper's fixed tolerance)");
   IRONKIT_CHECK_OPTION(min_cluster_size >= 1, "segmentation.min_cluster_size", min_cluster_size, ">= 1");
+  IRONKIT_CHECK_OPTION(depth_only_min_lift >= 0 && std::isfinite(depth_only_min_lift), "segmentation.depth_only_min_lift", depth_only_min_lift, ">= 0 m");
   IRONKIT_CHECK_OPTION(min_garment_thickness >= 0 && std::isfinite(min_garment_thickness), "segmentation.min_garment_thickness", min_garment_thickness, ">= 0 m");
   IRONKIT_CHECK_OPTION(min_cluster_share >= 0 && min_cluster_share < 1, "segmentation.min_cluster_share", min_cluster_share, "in [0, 1)");
 }
@@ -344,7 +345,7 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   const bool one_colour = std::all_of(candidates.begin(), candidates.end(),
                                       [&](std::uint32_t i) { return colors[i] == colors[candidates.front()]; });
   const KMeansResult clusters = !paper && one_colour && options.clusters == 2
-                                    ? KMeansResult{ProudCellLabels(points_board, candidates, options.min_garment_thickness), {}, 0.0}
+                                    ? KMeansResult{ProudCellLabels(points_board, candidates, options.depth_only_min_lift), {}, 0.0}
                                     : KMeans(f, km);
   result.cluster_of = clusters.labels;
   log::Progress("[perceive]   k-means " + std::to_string(timer.Seconds()) + " s (" +
@@ -382,6 +383,9 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     }
   }
   result.garment_clusters.assign(options.clusters, 0);
+  for (int c = 0; c < options.clusters; ++c)
+    log::Debug("[perceive]   cluster " + std::to_string(c) + ": " + std::to_string(count[c]) + " points, mean height " +
+               std::to_string(count[c] ? centroid[c].z() : 0.0) + " m");
   if (rule == GarmentRule::kProudOfCover) {
     const std::vector<int> level = ClusterLevels(points_board, candidates, clusters.labels, options);
     int lowest = 1 << 30;

@@ -36,7 +36,15 @@ struct SegmentationOptions {
   // stands proud it falls back to kHighestCentroid and says so (a warning).
   enum class GarmentRule { kHighestCentroid, kCentralCentroid, kSmallest, kProudOfCover } rule =
       GarmentRule::kProudOfCover;
-  double min_garment_thickness = 0.001;  // m; cloth is 1-5 mm thick (synthetic 1.5-3 mm)
+  // m; cloth is 1-5 mm thick (synthetic 1.5-3 mm), but a KinectFusion mesh smooths the step
+  // at the garment's edge: tuned on datasets/tune (scan 02's flat cloth stood 0.95 mm proud:
+  // garment IoU 0.26 at 1 mm, 0.998 at 0.6-0.8 mm; paper10 and the household tuning split
+  // unchanged) and kept at 0.8 mm, above a fused mesh's 0.3 mm per-point noise.
+  double min_garment_thickness = 0.0008;
+  // Depth-only scans (no colour): cells standing this much above the board's lower plane are
+  // garment (ProudCellLabels). Household tuning split: 1 mm found both depth-only garments,
+  // 0.8 mm lost one (IoU 0.96 -> 0).
+  double depth_only_min_lift = 0.001;
   // Clusters smaller than this share of the candidates take no level (neither cover nor
   // garment by themselves; the garment's hole filling and Euclidean cleanup decide them).
   double min_cluster_share = 0.05;
