@@ -134,9 +134,9 @@ TEST(ArmLog, MalformedLineNamesFileAndLine) {
   ArmLogRun run;
   run.path_robot.emplace_back(0.2, -0.35, -0.18);
   log.runs.push_back(run);
-  WriteArmLog(path, log);
   {
-    std::ofstream out(path, std::ios::app);
+    std::ofstream out(path);
+    out << ArmLogRunHeader(run) << "\n";
     out << "{\"type\": \"step\", \"run\": 0, \"step\": 0, \"t\": 0, \"q\": [1, 2]}\n";
   }
   try {
@@ -148,6 +148,71 @@ TEST(ArmLog, MalformedLineNamesFileAndLine) {
     EXPECT_NE(msg.find("'q'"), std::string::npos) << msg;
   }
   EXPECT_THROW(ReadArmLog(TempPath("does_not_exist.jsonl")), FileError);
+  std::remove(path.c_str());
+}
+
+std::vector<std::string> Lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+void WriteLines(const std::string& path, const std::vector<std::string>& lines) {
+  std::ofstream out(path);
+  for (const std::string& l : lines) out << l << "\n";
+}
+
+// Expects ReadArmLog to fail with a message containing `what`.
+void ExpectReadError(const std::string& path, const std::string& what) {
+  try {
+    ReadArmLog(path);
+    FAIL() << "expected a FileError containing '" << what << "'";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+TEST(ArmLog, EndLineDetectsTruncationAndStepsMustBeWholeNumbers) {
+  ArmLog log;
+  for (int r = 0; r < 2; ++r) {
+    ArmLogRun run;
+    run.run = r;
+    run.path_robot.emplace_back(0.2, -0.35, -0.18);
+    for (int k = 0; k < 3; ++k) {
+      StepRecord s;
+      s.step = k;
+      run.steps.push_back(s);
+    }
+    log.runs.push_back(run);
+  }
+  const std::string path = TempPath("footer.jsonl");
+  WriteArmLog(path, log);
+  const std::vector<std::string> lines = Lines(path);
+  ASSERT_EQ(lines.size(), 2u * 4u + 1u);
+  EXPECT_NE(lines.back().find("\"end\""), std::string::npos);
+  EXPECT_EQ(ReadArmLog(path).runs.size(), 2u);
+
+  // The whole last run removed (its run line and steps), end line kept.
+  WriteLines(path, {lines[0], lines[1], lines[2], lines[3], lines.back()});
+  ExpectReadError(path, "runs or steps removed");
+  // Cut before the end line.
+  WriteLines(path, std::vector<std::string>(lines.begin(), lines.end() - 1));
+  ExpectReadError(path, "truncated: no end line");
+  // A step number that is not a whole number.
+  std::vector<std::string> edited = lines;
+  edited[2].replace(edited[2].find("\"step\":1"), 8, "\"step\":1.5");
+  WriteLines(path, edited);
+  ExpectReadError(path, "not a whole number");
+  // Version 1 logs (before the end line) are still read.
+  std::vector<std::string> v1(lines.begin(), lines.end() - 1);
+  for (std::string& l : v1) {
+    const std::size_t at = l.find("\"version\":2");
+    if (at != std::string::npos) l.replace(at, 11, "\"version\":1");
+  }
+  WriteLines(path, v1);
+  EXPECT_EQ(ReadArmLog(path).runs.size(), 2u);
   std::remove(path.c_str());
 }
 

@@ -1,5 +1,7 @@
 #include "control/arm_log.h"
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -39,6 +41,16 @@ double Number(const json& j, const char* name) {
   const json& v = Field(j, name);
   IRONKIT_CHECK(v.is_number(), "field '", name, "' is not a number");
   return v.get<double>();
+}
+
+// A whole number written as one (5, not 5.0 or 5.5), within [0, 2^31).
+long long Integer(const json& j, const char* name) {
+  const json& v = Field(j, name);
+  IRONKIT_CHECK(v.is_number_integer(), "field '", name, "' = ", v.dump(), " is not a whole number");
+  const long long x = v.is_number_unsigned() ? static_cast<long long>(std::min<std::uint64_t>(v.get<std::uint64_t>(), 1ULL << 62))
+                                             : v.get<long long>();
+  IRONKIT_CHECK(x >= 0 && x < (1LL << 31), "field '", name, "' = ", x, " is out of range [0, 2^31)");
+  return x;
 }
 
 // Reads `name` into *out when present (options files may omit fields: defaults stay).
@@ -176,7 +188,7 @@ std::string ArmLogRunHeader(const ArmLogRun& run) {
   json path = json::array();
   for (const Eigen::Vector3d& w : run.path_robot) path.push_back(Array<3>(w));
   const json j = {{"type", "run"},
-                  {"version", 1},
+                  {"version", kArmLogVersion},
                   {"run", run.run},
                   {"iteration", run.iteration},
                   {"control_period", run.control_period},
@@ -199,34 +211,53 @@ std::string ArmLogStepLine(int run, const StepRecord& s) {
   return j.dump();
 }
 
+std::string ArmLogFooter(std::size_t runs, std::size_t steps) {
+  return json{{"type", "end"}, {"runs", runs}, {"steps", steps}}.dump();
+}
+
 void WriteArmLog(const std::string& path, const ArmLog& log) {
   std::ofstream out(path);
   if (!out) throw FileError(path, "cannot open for writing");
+  std::size_t steps = 0;
   for (const ArmLogRun& run : log.runs) {
     out << ArmLogRunHeader(run) << '\n';
     for (const StepRecord& s : run.steps) out << ArmLogStepLine(run.run, s) << '\n';
+    steps += run.steps.size();
   }
+  out << ArmLogFooter(log.runs.size(), steps) << '\n';
   out.flush();
   if (!out) throw FileError(path, "write failed");
 }
 
 ArmLog ReadArmLog(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a directory, not an arm log");
   std::ifstream in(path);
-  if (!in) throw FileError(path, "cannot open");
+  if (!in) throw FileError(path, "cannot open (missing or unreadable)");
   ArmLog log;
   std::string line;
   int line_no = 0;
+  int version = 0;
+  bool ended = false;
+  std::size_t total_steps = 0;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     try {
+      IRONKIT_CHECK(!ended, "data after the end line");
       const json j = json::parse(line);
-      const std::string type = Field(j, "type").get<std::string>();
+      const json& type_field = Field(j, "type");
+      IRONKIT_CHECK(type_field.is_string(), "field 'type' is not a string");
+      const std::string type = type_field.get<std::string>();
       if (type == "run") {
-        IRONKIT_CHECK(Number(j, "version") == 1, "unsupported log version ", Number(j, "version"));
+        const long long v = Integer(j, "version");
+        IRONKIT_CHECK(v == 1 || v == kArmLogVersion, "unsupported log version ", v, " (this build reads 1 and ",
+                      kArmLogVersion, ")");
+        IRONKIT_CHECK(version == 0 || v == version, "run of log version ", v, " after runs of version ", version);
+        version = static_cast<int>(v);
         ArmLogRun run;
-        run.run = static_cast<int>(Number(j, "run"));
-        run.iteration = static_cast<int>(Number(j, "iteration"));
+        run.run = static_cast<int>(Integer(j, "run"));
+        run.iteration = static_cast<int>(Integer(j, "iteration"));
         run.control_period = Number(j, "control_period");
         IRONKIT_CHECK(run.control_period > 0, "control_period must be > 0");
         run.arm_model = ArmModelOptionsFromJson(Field(j, "arm_model"));
@@ -238,10 +269,9 @@ ArmLog ReadArmLog(const std::string& path) {
       } else if (type == "step") {
         IRONKIT_CHECK(!log.runs.empty(), "a step line before any run line");
         ArmLogRun& run = log.runs.back();
-        IRONKIT_CHECK(static_cast<int>(Number(j, "run")) == run.run, "step of run ",
-                      Number(j, "run"), " inside run ", run.run);
+        IRONKIT_CHECK(Integer(j, "run") == run.run, "step of run ", Integer(j, "run"), " inside run ", run.run);
         StepRecord s;
-        s.step = static_cast<int>(Number(j, "step"));
+        s.step = static_cast<int>(Integer(j, "step"));
         IRONKIT_CHECK(s.step == static_cast<int>(run.steps.size()), "step ", s.step,
                       " out of order (expected ", run.steps.size(), ")");
         s.reading.time = Number(j, "t");
@@ -253,6 +283,13 @@ ArmLog ReadArmLog(const std::string& path) {
         s.command.mode = CommandModeFromString(Field(c, "mode").get<std::string>());
         s.command.value = Vector<6>(Field(c, "value"), "command.value");
         run.steps.push_back(s);
+        ++total_steps;
+      } else if (type == "end") {
+        IRONKIT_CHECK(Integer(j, "runs") == static_cast<long long>(log.runs.size()) &&
+                          Integer(j, "steps") == static_cast<long long>(total_steps),
+                      "the end line counts ", Integer(j, "runs"), " runs and ", Integer(j, "steps"), " steps, the log has ",
+                      log.runs.size(), " runs and ", total_steps, " steps (runs or steps removed?)");
+        ended = true;
       } else {
         throw Error("unknown line type '" + type + "'");
       }
@@ -263,6 +300,10 @@ ArmLog ReadArmLog(const std::string& path) {
     }
   }
   if (log.runs.empty()) throw FileError(path, "no run in the log (empty file?)");
+  // Version 1 logs (before the end line) stay readable; a shortened one cannot be told apart.
+  if (version >= 2 && !ended)
+    throw FileError(path, "truncated: no end line after " + std::to_string(log.runs.size()) + " runs and " +
+                              std::to_string(total_steps) + " steps");
   return log;
 }
 
