@@ -50,6 +50,8 @@ Eigen::Vector3d ParseUp(const json& j, const std::string& file) {
 }
 
 json ReadJsonFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a directory, not a JSON file");
   std::ifstream in(path);
   if (!in) throw FileError(path, "cannot open");
   try {
@@ -164,6 +166,8 @@ std::size_t Labels::count() const {
 }
 
 std::vector<std::int64_t> ReadLabelsText(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a directory, not a labels file");
   std::ifstream in(path);
   if (!in) throw FileError(path, "cannot open");
   std::vector<std::int64_t> values;

@@ -4,6 +4,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
 #include "core/log.h"
 #include "core/threads.h"
 
@@ -14,6 +19,21 @@ namespace ironkit::cli {
 // no garment in the scan).
 constexpr int kExitGateFailed = 3;
 constexpr int kExitNothingToIron = 4;
+
+// A CLI11 check: the whole value is one finite number in [lo, hi] (CLI::Range lets NaN through).
+inline CLI::Validator FiniteRange(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        char* stop = nullptr;
+        errno = 0;
+        const double v = std::strtod(text.c_str(), &stop);
+        if (text.empty() || *stop != '\0' || errno == ERANGE || !std::isfinite(v) || v < lo || v > hi)
+          return "'" + text + "' is not a finite number in [" + CLI::detail::to_string(lo) + ", " +
+                 CLI::detail::to_string(hi) + "]";
+        return std::string();
+      },
+      "FINITE in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]");
+}
 
 // Returns -1 when the command should run, else the exit code to return (0 after --help,
 // 2 after a usage error). The flags are read after parsing (they are bound to app options).

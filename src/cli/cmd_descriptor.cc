@@ -10,7 +10,9 @@
 #include <sstream>
 #include <string>
 
+#include "cli/cli_common.h"
 #include "cli/commands.h"
+#include "cli/perceive_output.h"
 #include "core/check.h"
 #include "core/log.h"
 #include "core/threads.h"
@@ -60,8 +62,8 @@ int RunDescriptor(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--method", method, "fast (default) or pcl (the authors' PCL way, slow)")
       ->check(CLI::IsMember({"fast", "pcl"}));
-  app.add_option("--normal-radius", normal_options.radius, "m (paper: 0.02)");
-  app.add_option("--wild-radius", wild_options.radius, "m (paper: 0.03)");
+  app.add_option("--normal-radius", normal_options.radius, "m (paper: 0.02)")->check(FiniteRange(0, 1e3));
+  app.add_option("--wild-radius", wild_options.radius, "m (paper: 0.03)")->check(FiniteRange(0, 1e3));
   app.add_option("--viewpoint", viewpoint_text,
                  "x,y,z the normals are oriented toward, scan frame (default 0,0,1000)");
   std::string simd = "auto";
@@ -76,15 +78,11 @@ int RunDescriptor(int argc, char** argv) {
   }
   if (threads > 0) SetDefaultThreads(threads);
   if (progress) log::SetProgress(true);
-  {
-    std::stringstream ss(viewpoint_text);
-    char comma = 0;
-    Vec3f& v = normal_options.viewpoint;
-    if (!(ss >> v.x() >> comma >> v.y() >> comma >> v.z()) || !v.allFinite()) {
-      std::fprintf(stderr, "ironkit descriptor: --viewpoint '%s' is invalid: expected x,y,z\n",
-                   viewpoint_text.c_str());
-      return 2;
-    }
+  try {
+    normal_options.viewpoint = ParseVector3(viewpoint_text, "--viewpoint").cast<float>();
+  } catch (const Error& e) {
+    std::fprintf(stderr, "ironkit descriptor: %s\n", e.what());
+    return 2;
   }
   normal_options.threads = wild_options.threads = rsd_options.threads = threads;
   normal_options.simd = wild_options.simd = ResolveSimd(ParseSimd(simd));

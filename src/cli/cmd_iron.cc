@@ -339,7 +339,8 @@ int RunIron(int argc, char** argv) {
   app.add_option("--arm", arm, "mock, or recorded:LOG to replay a log (default mock)");
   app.add_option("--scene", scene_seed, "synthetic scene seed (default 1)");
   app.add_option("--preset", preset, "synthetic scene preset (default paper10)");
-  app.add_option("--index", index, "scene index within the preset (default 5: a 2-wrinkle paper10 scene)");
+  app.add_option("--index", index, "scene index within the preset (default 5: a 2-wrinkle paper10 scene)")
+      ->check(CLI::Range(0, 1000000));
   app.add_option("--scan", scan_path, "iron the path of this scan once (flat board mock, no rescan)");
   app.add_option("--up", up, std::string("with --scan: ") + kUpOptionHelp);
   app.add_option("--robot-from-scan", robot, "with --scan: 4x4 robot_from_scan (JSON array or 16 numbers)");
@@ -348,10 +349,13 @@ int RunIron(int argc, char** argv) {
   app.add_option("--trials", trials, "Table II: N trials on the paper10 2-wrinkle scenes (indices 5..9)")
       ->check(CLI::Range(1, 5));
   app.add_option("--strategy", strategy, "velocity (default) or position");
-  app.add_option("--tolerance", tolerance, "replay: command tolerance, rad or rad/s (default 1e-6)");
+  app.add_option("--tolerance", tolerance, "replay: command tolerance, rad or rad/s (default 1e-6)")
+      ->check(FiniteRange(0.0, 1e9));
   app.add_option("--reach-centre", reach, "robot-frame x y (m) where the path centroid is put (default 0.2 -0.38)")
-      ->expected(2);
-  app.add_option("--max-piece-length", cfg.max_piece_length, "m of path ironed per base placement (default 0.3)");
+      ->expected(2)
+      ->check(FiniteRange(-100.0, 100.0));
+  app.add_option("--max-piece-length", cfg.max_piece_length, "m of path ironed per base placement (default 0.3)")
+      ->check(FiniteRange(1e-3, 100.0));
   app.add_option("--board-below-waist", cfg.board_below_waist, "m, board top below the waist while ironing (default 0.18)");
   app.add_option("--detector", detector, "wrinkle detector of the perception (default height; wild = the paper's)");
   app.add_option("--perception-config", perception_config, "JSON perception options (as ironkit perceive --print-options)");

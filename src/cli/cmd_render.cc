@@ -27,6 +27,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 json ReadJson(const std::string& file) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec)) throw FileError(file, "is a directory, not a JSON file");
   std::ifstream in(file);
   if (!in) throw FileError(file, "cannot open (missing or unreadable)");
   json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
@@ -84,10 +86,16 @@ render::BarChart ReadBarChart(const std::string& file) {
 }
 
 void ParseSize(const std::string& text, render::FigureOptions* options) {
+  // Strict: digits 'x' digits, each side in [1, 16384] (no wrap-around, no trailing junk).
+  const std::size_t x = text.find_first_of("xX");
+  const auto side = [](const std::string& s, int* out) {
+    if (s.empty() || s.size() > 5 || s.find_first_not_of("0123456789") != std::string::npos) return false;
+    *out = std::stoi(s);
+    return *out >= 1 && *out <= 16384;
+  };
   int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
-    throw Error("--size expects WxH, e.g. 1280x960, got '" + text + "'");
+  if (x == std::string::npos || !side(text.substr(0, x), &w) || !side(text.substr(x + 1), &h))
+    throw Error("--size expects WxH with each side 1 to 16384 pixels, e.g. 1280x960, got '" + text + "'");
   options->width = w;
   options->height = h;
 }
@@ -144,10 +152,10 @@ int RunRender(int argc, char** argv) {
   options.title = title;
   options.point_size_px = point_size;
   if (!range.empty()) {
-    char comma = 0;
-    if (std::sscanf(range.c_str(), "%lf%c%lf", &options.value_min, &comma, &options.value_max) != 3 ||
-        comma != ',')
-      throw Error("--range expects LO,HI, e.g. 0,1, got '" + range + "'");
+    const std::size_t comma = range.find(',');
+    if (comma == std::string::npos || !ParseFiniteNumber(range.substr(0, comma), &options.value_min) ||
+        !ParseFiniteNumber(range.substr(comma + 1), &options.value_max))
+      throw Error("--range expects LO,HI (two finite numbers), e.g. 0,1, got '" + range + "'");
   }
   options.Check();
 

@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "core/check.h"
+#include "core/text.h"
 #include "perception/library_logging.h"
 
 namespace {
@@ -54,7 +55,8 @@ int main(int argc, char** argv) {
     try {
       return c.run(argc - 1, argv + 1);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "ironkit %s: error: %s\n", c.name, e.what());
+      // One line, valid UTF-8: bytes from file names or headers are shown as \xHH.
+      std::fprintf(stderr, "ironkit %s: error: %s\n", c.name, ironkit::EscapeInvalidUtf8(e.what(), true).c_str());
       return 1;
     }
   }

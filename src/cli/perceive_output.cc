@@ -1,6 +1,10 @@
 #include "cli/perceive_output.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -72,6 +76,8 @@ void WritePerceptionOutputs(const std::string& outdir, const Scan& scan, const P
 namespace {
 
 nlohmann::json ReadJsonFile(const std::string& file) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec)) throw FileError(file, "is a directory, not a JSON file");
   std::ifstream in(file);
   if (!in) throw FileError(file, "cannot open (missing or unreadable)");
   nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
@@ -81,6 +87,35 @@ nlohmann::json ReadJsonFile(const std::string& file) {
 
 }  // namespace
 
+Eigen::Vector3d ParseVector3(const std::string& text, const std::string& flag) {
+  Eigen::Vector3d v;
+  int n = 0;
+  std::size_t start = 0;
+  bool ok = true;
+  while (ok) {
+    const std::size_t comma = text.find(',', start);
+    const std::string tok = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    double x = 0;
+    ok = n < 3 && ParseFiniteNumber(tok, &x);
+    if (ok) v[n++] = x;
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (!ok || n != 3)
+    throw Error(flag + " '" + text + "' is invalid: expected three finite comma-separated numbers, e.g. 0,-1,0");
+  return v;
+}
+
+bool ParseFiniteNumber(const std::string& text, double* out) {
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text.front()))) return false;
+  char* stop = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &stop);
+  if (stop == text.c_str() || *stop != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
 PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::string& config_file,
                                         const std::vector<std::string>& settings,
                                         const std::string& robot_from_scan_file, const std::string& up,
@@ -88,11 +123,12 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
   PerceptionOptions options = DefaultOptionsFor(detector.empty() ? kCommandLineDefaultDetector : detector);
   if (!config_file.empty()) {
     const nlohmann::json j = ReadJsonFile(config_file);
-    // A config may name a detector: start from that detector's defaults.
-    if (detector.empty() && j.contains("detector") && j["detector"].is_string())
-      options = DefaultOptionsFor(j["detector"].get<std::string>());
     try {
-      options = FromJson(j.contains("options") ? j["options"] : j, options);
+      // A config may name a detector: start from that detector's defaults.
+      if (detector.empty() && j.is_object() && j.contains("detector") && j["detector"].is_string())
+        options = DefaultOptionsFor(j["detector"].get<std::string>());
+      options = FromJson(j.is_object() && j.contains("options") ? j["options"] : j, options);
+      options.Check();  // a bad value in the file is the file's error
     } catch (const Error& e) {
       throw FileError(config_file, e.what());
     }
@@ -100,23 +136,14 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
   if (up == "auto") {
     options.plane.estimate_up = true;
   } else if (!up.empty()) {
-    std::stringstream ss(up);
-    std::string tok;
-    Eigen::Vector3d v;
-    int n = 0;
-    while (std::getline(ss, tok, ',') && n < 3) {
-      try {
-        v[n++] = std::stod(tok);
-      } catch (const std::exception&) {
-        throw Error("--up expects three comma-separated numbers or auto, got '" + up + "'");
-      }
-    }
-    if (n != 3) throw Error("--up expects three comma-separated numbers or auto, got '" + up + "'");
+    const Eigen::Vector3d v = ParseVector3(up, "--up");
     options.plane.up = v;
     options.plane.estimate_up = false;
   }
   for (const std::string& s : settings) options = ApplySetting(s, options);
   if (!robot_from_scan_file.empty()) {
+    std::error_code ec;
+    if (fs::is_directory(robot_from_scan_file, ec)) throw FileError(robot_from_scan_file, "is a directory, not a transform file");
     std::ifstream in(robot_from_scan_file);
     if (!in) throw FileError(robot_from_scan_file, "cannot open (missing or unreadable)");
     std::stringstream buffer;
@@ -132,7 +159,7 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
     }
     try {
       options.robot_from_scan = IsometryFromJson(j);
-    } catch (const Error& e) {
+    } catch (const std::exception& e) {
       throw FileError(robot_from_scan_file, e.what());
     }
   }

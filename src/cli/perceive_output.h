@@ -22,6 +22,12 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
                                         const std::string& robot_from_scan_file, const std::string& up,
                                         int threads);
 
+// "x,y,z" as three finite numbers, nothing else (no fourth value, no trailing junk).
+// @throws Error naming `flag` and the text.
+Eigen::Vector3d ParseVector3(const std::string& text, const std::string& flag);
+// The whole of `text` as one finite number (strtod syntax); false otherwise.
+bool ParseFiniteNumber(const std::string& text, double* out);
+
 // Help text of --up, shared by the subcommands that perceive a scan (see UpComesFromDataset).
 inline constexpr const char* kUpOptionHelp =
     "up axis of the scan frame, e.g. 0,-1,0, or auto (from the scan's largest plane); default: the "

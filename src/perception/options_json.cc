@@ -1,5 +1,10 @@
 #include "perception/options_json.h"
 
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+
 #include "core/check.h"
 
 namespace ironkit {
@@ -108,7 +113,10 @@ void Decode(const json& j, const std::string& key, V& v) {
   try {
     if constexpr (std::is_same_v<V, Eigen::Vector3d> || std::is_same_v<V, Vec3f>) {
       if (!j.is_array() || j.size() != 3) throw Error("expects [x, y, z]");
-      for (int i = 0; i < 3; ++i) v[i] = j[i].get<typename V::Scalar>();
+      for (int i = 0; i < 3; ++i) {
+        if (!j[i].is_number() || !std::isfinite(j[i].get<double>())) throw Error("expects [x, y, z] of finite numbers");
+        v[i] = j[i].get<typename V::Scalar>();
+      }
     } else if constexpr (std::is_enum_v<V>) {
       const V before = v;
       v = j.get<V>();
@@ -120,8 +128,20 @@ void Decode(const json& j, const std::string& key, V& v) {
     } else if constexpr (std::is_same_v<V, bool>) {
       if (!j.is_boolean()) throw Error("expects true or false");
       v = j.get<bool>();
-    } else if constexpr (std::is_arithmetic_v<V>) {
+    } else if constexpr (std::is_integral_v<V>) {
+      // Whole numbers only, in the field's range: no 2.7 -> 2, no 1e3, no wrap-around.
+      if (!j.is_number_integer()) throw Error("expects a whole number, got " + j.dump());
+      if (j.is_number_unsigned() ? j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<V>::max())
+                                 : (j.get<std::int64_t>() < static_cast<std::int64_t>(std::numeric_limits<V>::min()) ||
+                                    (j.get<std::int64_t>() > 0 &&
+                                     static_cast<std::uint64_t>(j.get<std::int64_t>()) >
+                                         static_cast<std::uint64_t>(std::numeric_limits<V>::max()))))
+        throw Error(j.dump() + " is out of range [" + std::to_string(std::numeric_limits<V>::min()) + ", " +
+                    std::to_string(std::numeric_limits<V>::max()) + "]");
+      v = j.get<V>();
+    } else if constexpr (std::is_floating_point_v<V>) {
       if (!j.is_number()) throw Error("expects a number");
+      if (!std::isfinite(j.get<double>())) throw Error("expects a finite number, got " + j.dump());
       v = j.get<V>();
     } else {
       v = j.get<V>();
@@ -148,6 +168,10 @@ const json* Lookup(const json& j, const std::string& dotted) {
 
 void CollectLeaves(const json& j, const std::string& prefix, std::vector<std::string>& out) {
   for (auto it = j.begin(); it != j.end(); ++it) {
+    // A dotted key ({"normals.radius": 1}) is not the nested option: refuse it, never ignore it.
+    if (it.key().find('.') != std::string::npos || it.key().empty())
+      throw Error("key '" + (prefix.empty() ? "" : prefix + ".") + it.key() +
+                  "': write options as nested objects, e.g. {\"normals\": {\"radius\": 0.02}}");
     const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
     if (it->is_object()) CollectLeaves(*it, key, out);
     else out.push_back(key);
@@ -196,8 +220,10 @@ PerceptionOptions ApplySetting(const std::string& assignment, const PerceptionOp
   IRONKIT_CHECK(eq != std::string::npos && eq > 0, "--set expects key=value, got '", assignment, "'");
   const std::string key = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
+  IRONKIT_CHECK(!key.empty() && key.front() != '.' && key.back() != '.' && key.find("..") == std::string::npos,
+                "--set key '", key, "' is not a dotted option name");
   json value = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (value.is_discarded()) value = text;
+  if (value.is_discarded()) value = text;  // a bare word: an enum value or detector name
   json patch = json::object();
   json* cur = &patch;
   std::size_t start = 0, dot;
@@ -216,18 +242,25 @@ json ToJson(const Eigen::Isometry3d& t) {
   return rows;
 }
 
+namespace {
+double TransformEntry(const json& v) {
+  IRONKIT_CHECK(v.is_number(), "transform entry ", v.dump(), " is not a number");
+  return v.get<double>();
+}
+}  // namespace
+
 Eigen::Isometry3d IsometryFromJson(const json& j) {
   Eigen::Matrix4d m;
   const json* rows = &j;
   if (j.is_object() && j.contains("robot_from_scan")) rows = &j["robot_from_scan"];
   if (j.is_object() && j.contains("matrix")) rows = &j["matrix"];
   if (rows->is_array() && rows->size() == 16) {
-    for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = (*rows)[i].get<double>();
+    for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = TransformEntry((*rows)[i]);
   } else {
     IRONKIT_CHECK(rows->is_array() && rows->size() == 4, "a transform must be a 4x4 array (or 16 numbers)");
     for (int r = 0; r < 4; ++r) {
       IRONKIT_CHECK((*rows)[r].is_array() && (*rows)[r].size() == 4, "transform row ", r, " must have 4 numbers");
-      for (int c = 0; c < 4; ++c) m(r, c) = (*rows)[r][c].get<double>();
+      for (int c = 0; c < 4; ++c) m(r, c) = TransformEntry((*rows)[r][c]);
     }
   }
   IRONKIT_CHECK(m.allFinite(), "transform has non-finite entries");

@@ -35,7 +35,10 @@ void PerceptionOptions::Check() const {
   IRONKIT_CHECK_OPTION(max_garment_height > 0 && std::isfinite(max_garment_height), "max_garment_height", max_garment_height, "> 0");
   IRONKIT_CHECK_OPTION(max_object_height > max_garment_height && std::isfinite(max_object_height), "max_object_height",
                        max_object_height, "> max_garment_height");
-  IRONKIT_CHECK_OPTION(threads >= 0, "threads", threads, ">= 0 (0 = all cores)");
+  IRONKIT_CHECK_OPTION(threads >= 0, "threads", threads, ">= 0 (0 = all cores; above the cap: capped)");
+  // Smoothing discs in pixels: the metric sizes over the pixel size.
+  IRONKIT_CHECK_OPTION(height.base_diameter / projection.pixel_size <= 1001, "height.base_diameter", height.base_diameter,
+                       "<= 1001 pixels of projection.pixel_size");
 }
 
 namespace {

@@ -20,13 +20,14 @@ void PlaneOptions::Check() const {
   IRONKIT_CHECK_OPTION(up.norm() > 1e-9 && up.allFinite(), "plane.up", up.transpose(), "a finite nonzero vector");
   IRONKIT_CHECK_OPTION(min_up_alignment >= 0 && min_up_alignment <= 1, "plane.min_up_alignment", min_up_alignment, "in [0, 1]");
   IRONKIT_CHECK_OPTION(stop_remaining_fraction >= 0 && stop_remaining_fraction < 1, "plane.stop_remaining_fraction", stop_remaining_fraction, "in [0, 1)");
-  IRONKIT_CHECK_OPTION(max_planes >= 1, "plane.max_planes", max_planes, ">= 1");
+  IRONKIT_CHECK_OPTION(max_planes >= 1 && max_planes <= 100, "plane.max_planes", max_planes, "in [1, 100]");
   IRONKIT_CHECK_OPTION(min_inliers >= 3, "plane.min_inliers", min_inliers, ">= 3");
   IRONKIT_CHECK_OPTION(min_inlier_fraction >= 0 && min_inlier_fraction < 1, "plane.min_inlier_fraction", min_inlier_fraction, "in [0, 1)");
   IRONKIT_CHECK_OPTION(same_surface_distance >= 0, "plane.same_surface_distance", same_surface_distance, ">= 0");
   IRONKIT_CHECK_OPTION(min_board_area >= 0 && std::isfinite(min_board_area), "plane.min_board_area", min_board_area, ">= 0 m^2");
   IRONKIT_CHECK_OPTION(min_board_width >= 0 && std::isfinite(min_board_width), "plane.min_board_width", min_board_width, ">= 0 m");
-  IRONKIT_CHECK_OPTION(max_iterations >= 1, "plane.max_iterations", max_iterations, ">= 1");
+  IRONKIT_CHECK_OPTION(max_iterations >= 1 && max_iterations <= 10000000, "plane.max_iterations", max_iterations,
+                       "in [1, 1e7]");
   IRONKIT_CHECK_OPTION(voxel_size >= 0, "plane.voxel_size", voxel_size, ">= 0 (0 = no downsampling)");
 }
 

@@ -6,6 +6,10 @@
 #include "core/check.h"
 
 namespace ironkit {
+namespace {
+// Largest top-view image MakeGrid builds (5000 x 5000; about 0.5 GB over all stage images).
+constexpr double kMaxGridPixels = 25e6;
+}  // namespace
 
 void ProjectionOptions::Check() const {
   IRONKIT_CHECK_OPTION(pixel_size > 0 && pixel_size < 1, "projection.pixel_size", pixel_size, "in (0, 1) m");
@@ -24,8 +28,14 @@ ImageGrid MakeGrid(const std::vector<Vec3f>& points_board, double pixel_size) {
   }
   grid.origin_x = xmin - pixel_size;
   grid.origin_y = ymax + pixel_size;
-  grid.cols = static_cast<int>(std::floor((xmax - grid.origin_x) / pixel_size)) + 2;
-  grid.rows = static_cast<int>(std::floor((grid.origin_y - ymin) / pixel_size)) + 2;
+  // Sizes in double first: a cast of an out-of-range double to int is undefined.
+  const double cols = std::floor((xmax - grid.origin_x) / pixel_size) + 2;
+  const double rows = std::floor((grid.origin_y - ymin) / pixel_size) + 2;
+  IRONKIT_CHECK(cols * rows <= kMaxGridPixels, "top-view image of ", cols, " x ", rows, " pixels (extent ",
+                xmax - xmin, " x ", ymax - ymin, " m at projection.pixel_size = ", pixel_size,
+                " m) is over the limit of ", kMaxGridPixels, " pixels: use a larger pixel size");
+  grid.cols = static_cast<int>(cols);
+  grid.rows = static_cast<int>(rows);
   return grid;
 }
 

@@ -8,9 +8,15 @@
 
 namespace ironkit {
 
+namespace {
+constexpr int kMaxMorphologyPx = 255;  // structuring elements past this only cost time
+}  // namespace
+
 void RegionOptions::Check() const {
-  IRONKIT_CHECK_OPTION(dilation_size_px >= 1, "region.dilation_size_px", dilation_size_px, ">= 1");
-  IRONKIT_CHECK_OPTION(erosion_size_px >= 1, "region.erosion_size_px", erosion_size_px, ">= 1");
+  IRONKIT_CHECK_OPTION(dilation_size_px >= 1 && dilation_size_px <= kMaxMorphologyPx, "region.dilation_size_px",
+                       dilation_size_px, "in [1, 255] px");
+  IRONKIT_CHECK_OPTION(erosion_size_px >= 1 && erosion_size_px <= kMaxMorphologyPx, "region.erosion_size_px",
+                       erosion_size_px, "in [1, 255] px");
   IRONKIT_CHECK_OPTION(lower_threshold < upper_threshold, "region.lower_threshold", lower_threshold,
                        "< region.upper_threshold");
   IRONKIT_CHECK_OPTION(min_normalization_span >= 0, "region.min_normalization_span", min_normalization_span, ">= 0");

@@ -1,6 +1,7 @@
 #include "perception/result_json.h"
 
 #include "core/check.h"
+#include "core/text.h"
 #include "perception/options_json.h"
 
 namespace ironkit {
@@ -40,7 +41,7 @@ json ToJson(const PerceptionResult& r, const Scan& scan, const PerceptionOptions
     return a;
   };
   json j;
-  j["input"] = scan.source;
+  j["input"] = EscapeInvalidUtf8(scan.source);  // non-UTF-8 file names as \xHH
   j["points"] = scan.size();
   j["input_vertices"] = scan.input_vertex_count;
   j["dropped_nonfinite"] = scan.dropped_nonfinite;

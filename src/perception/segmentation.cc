@@ -18,11 +18,13 @@
 namespace ironkit {
 
 void SegmentationOptions::Check() const {
-  IRONKIT_CHECK_OPTION(clusters >= 2, "segmentation.clusters", clusters, ">= 2");
+  IRONKIT_CHECK_OPTION(clusters >= 2 && clusters <= 100, "segmentation.clusters", clusters, "in [2, 100]");
   IRONKIT_CHECK_OPTION(spatial_weight >= 0, "segmentation.spatial_weight", spatial_weight, ">= 0");
   IRONKIT_CHECK_OPTION(colour_weight >= 0, "segmentation.colour_weight", colour_weight, ">= 0");
-  IRONKIT_CHECK_OPTION(attempts >= 1, "segmentation.attempts", attempts, ">= 1");
-  IRONKIT_CHECK_OPTION(max_iterations >= 1, "segmentation.max_iterations", max_iterations, ">= 1");
+  // Upper bounds keep the work finite (k-means costs attempts x iterations passes).
+  IRONKIT_CHECK_OPTION(attempts >= 1 && attempts <= 1000, "segmentation.attempts", attempts, "in [1, 1000]");
+  IRONKIT_CHECK_OPTION(max_iterations >= 1 && max_iterations <= 100000, "segmentation.max_iterations", max_iterations,
+                       "in [1, 100000]");
   IRONKIT_CHECK_OPTION(cluster_tolerance > 0, "segmentation.cluster_tolerance", cluster_tolerance, "> 0");
   IRONKIT_CHECK_OPTION(min_colour_separation >= 0, "segmentation.min_colour_separation", min_colour_separation, ">= 0");
   IRONKIT_CHECK_OPTION(min_colour_separation_unproud >= 0 && std::isfinite(min_colour_separation_unproud), "segmentation.min_colour_separation_unproud", min_colour_separation_unproud, ">= 0");
