@@ -1,6 +1,8 @@
 // ironkit synth: simulated KinectFusion scans (or dense sampled scenes) with exact labels.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,10 +13,74 @@
 #include "core/log.h"
 #include "core/threads.h"
 #include "core/timer.h"
+#include "io/image_io.h"
 #include "io/scan_io.h"
 #include "synth/dataset.h"
 
 namespace ironkit::cli {
+namespace {
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  if (!out) throw FileError(path, "cannot write");
+  out << text;
+  if (!out) throw FileError(path, "write failed");
+}
+
+// Single RGB-D frames in the agreed frame format (datasets/README.md) and their masks.
+void WriteFrames(const synth::DatasetOptions& options, const std::string& dir, bool frame_ply, bool quiet) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw FileError(dir, "cannot create directory: " + ec.message());
+  if (frame_ply) {
+    fs::create_directories(fs::path(dir) / "clouds", ec);
+    if (ec) throw FileError(dir + "/clouds", "cannot create directory: " + ec.message());
+  }
+  const int count = options.ResolvedCount();
+  std::vector<synth::GeneratedFrame> frames;
+  for (int k = 0; k < count; ++k) {
+    synth::GeneratedFrame g = synth::GenerateFrame(options, options.first + k);
+    const synth::RgbdFrame& f = g.frame;
+    const int w = f.intrinsics.width, h = f.intrinsics.height;
+    const std::string base = (fs::path(dir) / g.name).string();
+    cv::Mat depth(h, w, CV_16UC1);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        const double mm = std::round(f.depth[f.Index(u, v)] / 0.001);
+        depth.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::clamp(mm, 0.0, 65535.0));
+      }
+    WriteImage(base + ".depth.png", depth);
+    if (g.has_color) {
+      cv::Mat bgr(h, w, CV_8UC3);
+      for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) {
+          const Rgb& c = f.color[f.Index(u, v)];
+          bgr.at<cv::Vec3b>(v, u) = cv::Vec3b(c[2], c[1], c[0]);
+        }
+      WriteImage(base + ".color.png", bgr);
+    }
+    const std::vector<std::uint8_t> wrinkle = synth::FrameWrinkleMask(f), garment = synth::FrameGarmentMask(f);
+    WriteImage(base + ".labels.png", cv::Mat(h, w, CV_8UC1, const_cast<std::uint8_t*>(wrinkle.data())).clone());
+    WriteImage(base + ".garment.png", cv::Mat(h, w, CV_8UC1, const_cast<std::uint8_t*>(garment.data())).clone());
+    WriteText(base + ".intrinsics.json", synth::FrameIntrinsicsJson(f));
+    if (frame_ply) WritePly((fs::path(dir) / "clouds" / (g.name + ".ply")).string(), synth::FrameToPlyMesh(g), true);
+    const std::size_t valid = static_cast<std::size_t>(std::count_if(f.depth.begin(), f.depth.end(), [](float z) { return z > 0; }));
+    log::Progress("[synth] frame " + std::to_string(k + 1) + "/" + std::to_string(count) + " " + g.name);
+    if (!quiet)
+      std::printf("%s.depth.png: %zu valid pixels, %s %s, %zu wrinkle(s), %zu wrinkle pixels, %.2f s\n",
+                  base.c_str(), valid, g.scene.color_name.c_str(), synth::ToString(g.scene.garment_type),
+                  g.scene.wrinkles.size(),
+                  static_cast<std::size_t>(std::count(wrinkle.begin(), wrinkle.end(), 255)), g.seconds);
+    g.frame.color.clear();
+    g.frame.color.shrink_to_fit();
+    g.scene.garment = synth::GarmentGrid{};
+    frames.push_back(std::move(g));
+  }
+  WriteText((fs::path(dir) / "dataset.json").string(), synth::FramesDatasetJson(options, frames));
+}
+
+}  // namespace
 
 int RunSynth(int argc, char** argv) {
   CLI::App app{
@@ -28,14 +94,21 @@ int RunSynth(int argc, char** argv) {
       "per-scan metadata). Deterministic for a preset and seed, whatever --threads.\n"
       "Presets: paper10 (10: 5 x 1 wrinkle, 5 x 2), tune (4: flat, 1, 2, 3), mixed (12),\n"
       "hard (8: white on pale grey, black on dark, wide shallow wrinkles, 2x noise), dense (1),\n"
-      "room (1: the board, its legs and the floor around it, ~500k vertices; the speed benchmark).\n"
+      "room (1: the board, its legs and the floor around it, ~500k vertices; the speed benchmark),\n"
+      "household (12: floor, walls (some touching the board), a table / shelf / clutter box with tops\n"
+      "near the board's height, an iron or a bottle on the board, striped / checked / dotted / printed\n"
+      "garments and covers, low-contrast pairs, 0-3 wrinkles, a random sensor pose; per scan a mix of\n"
+      "exports without up axis, without colour, with normals; vertex property surface).\n"
+      "--export frames writes single organised RGB-D frames instead (NAME.depth.png 16-bit mm,\n"
+      "NAME.color.png, NAME.intrinsics.json, NAME.labels.png and NAME.garment.png masks 0/255).\n"
       "Exit: 0 done, 1 error, 2 usage.",
       "ironkit synth"};
   std::string outdir;
   synth::DatasetOptions options;
-  bool quiet = false, progress = false;
+  bool quiet = false, progress = false, frame_ply = false;
+  std::string export_kind = "mesh";
   app.add_option("OUTDIR", outdir, "output directory (created)")->required();
-  app.add_option("--preset", options.preset, "paper10, tune, mixed, hard, dense, room")
+  app.add_option("--preset", options.preset, "paper10, tune, mixed, hard, dense, room, household")
       ->capture_default_str();
   app.add_option("--seed", options.seed, "scene seed")->capture_default_str();
   app.add_option("--count", options.count, "number of scans (default: the preset's count)")
@@ -45,6 +118,18 @@ int RunSynth(int argc, char** argv) {
                  "sample about N points directly on the scene surfaces instead of scanning "
                  "(dense benchmark scenes, e.g. 250000 or 1000000)");
   app.add_option("--voxel", options.voxel, "TSDF voxel size in m (default 0.0025: ~100k vertices)");
+  app.add_option("--up-axis", options.up_axis,
+                 "record the up axis in dataset.json: plan (the preset's plan: household scans mix), "
+                 "record, omit")
+      ->capture_default_str();
+  app.add_option("--color", options.color, "colour in the files: plan (household scans mix), yes, no")
+      ->capture_default_str();
+  app.add_option("--export", export_kind,
+                 "mesh (fused scans), frames (single RGB-D frames), both (frames in OUTDIR/frames)")
+      ->capture_default_str();
+  app.add_flag("--frame-ply", frame_ply,
+               "with frames: also OUTDIR[/frames]/clouds/NAME.ply, the organised camera-frame cloud "
+               "(NaN where no reading) with label, garment and surface");
   app.add_option("--threads", options.threads, "worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
@@ -52,13 +137,25 @@ int RunSynth(int argc, char** argv) {
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress); rc >= 0) return rc;
   if (options.threads > 0) SetDefaultThreads(options.threads);
   options.Check();
+  if (export_kind != "mesh" && export_kind != "frames" && export_kind != "both")
+    throw Error("--export = '" + export_kind + "' is invalid: must be mesh, frames or both");
+  if (export_kind != "mesh" && options.points > 0)
+    throw Error("--export " + export_kind + " cannot be combined with --points (frames are rendered)");
   std::error_code ec;
   std::filesystem::create_directories(outdir, ec);
   if (ec) throw FileError(outdir, "cannot create directory: " + ec.message());
 
   const int count = options.ResolvedCount();
-  std::vector<synth::GeneratedScan> scans;
   Timer total;
+  if (export_kind != "mesh") {
+    const std::string dir = export_kind == "both" ? (std::filesystem::path(outdir) / "frames").string() : outdir;
+    WriteFrames(options, dir, frame_ply, quiet);
+    if (export_kind == "frames") {
+      if (!quiet) std::printf("wrote %d frame(s) in %.1f s\n", count, total.Seconds());
+      return 0;
+    }
+  }
+  std::vector<synth::GeneratedScan> scans;
   for (int k = 0; k < count; ++k) {
     const int index = options.first + k;
     synth::GeneratedScan g = synth::GenerateScan(options, index);
@@ -74,14 +171,12 @@ int RunSynth(int argc, char** argv) {
                   g.scene.wrinkles.size(), labelled, g.seconds);
     g.scan.colors.clear();  // keep only what dataset.json needs in memory
     g.scan.points.clear();
+    g.scan.normals.clear();
     g.scene.garment = synth::GarmentGrid{};
     scans.push_back(std::move(g));
   }
   const std::string json_path = (std::filesystem::path(outdir) / "dataset.json").string();
-  std::ofstream out(json_path);
-  if (!out) throw FileError(json_path, "cannot write");
-  out << synth::DatasetJson(options, scans);
-  if (!out) throw FileError(json_path, "write failed");
+  WriteText(json_path, synth::DatasetJson(options, scans));
   if (!quiet) std::printf("wrote %d scan(s) and %s in %.1f s\n", count, json_path.c_str(), total.Seconds());
   return 0;
 }

@@ -25,12 +25,14 @@ const NamedColor kNavy{"navy", {28, 42, 105}}, kRed{"red", {165, 30, 38}},
     kSky{"sky_blue", {110, 160, 210}}, kOlive{"olive", {105, 105, 55}},
     kPurple{"purple", {90, 50, 120}}, kMustard{"mustard", {190, 150, 40}},
     kWhite{"white", {242, 242, 238}}, kPink{"pink", {215, 140, 160}},
-    kOrange{"orange", {210, 110, 40}};
+    kOrange{"orange", {210, 110, 40}}, kPaleGrey{"pale_grey", {206, 206, 201}},
+    kCream{"cream", {214, 204, 178}};
 const NamedColor kMixedPalette[] = {kNavy, kRed, kCharcoal, kKhaki, kDarkGreen, kBlack,
                                     kDenim, kBeige, kBurgundy, kGreyBlue, kSky, kOlive,
                                     kPurple, kMustard, kWhite, kPink, kOrange};
 const Rgb kCoverLightGrey{200, 200, 195}, kCoverBlueGrey{150, 165, 182},
-    kCoverCream{212, 202, 180}, kCoverPaleGrey{215, 215, 212}, kCoverDark{60, 62, 68};
+    kCoverCream{212, 202, 180}, kCoverPaleGrey{215, 215, 212}, kCoverDark{60, 62, 68},
+    kCoverWhite{238, 238, 234}, kCoverBeige{200, 186, 160};
 
 struct WrinkleRange {
   double h0, h1, w0, w1, l0, l1;  // height, width, length ranges (m)
@@ -48,7 +50,7 @@ struct Plan {
 };
 
 const std::vector<std::string>& Names() {
-  static const std::vector<std::string> names{"paper10", "tune", "mixed", "hard", "dense", "room"};
+  static const std::vector<std::string> names{"paper10", "tune", "mixed", "hard", "dense", "room", "household"};
   return names;
 }
 
@@ -75,6 +77,21 @@ Plan PlanFor(const std::string& preset, int index, Rng* rng) {
     const bool light = index % 2 == 0;
     Plan p{static_cast<G>(rng->Int(0, 3)), light ? kWhite : kBlack, 1 + index % 3,
            light ? kCoverPaleGrey : kCoverDark, kHardWrinkles};
+    return p;
+  }
+  if (preset == "household") {
+    // Like mixed, with more flat garments and one scan in four a low-contrast pair.
+    const Rgb covers[] = {kCoverLightGrey, kCoverBlueGrey, kCoverCream, kCoverPaleGrey, kCoverDark};
+    const double r = rng->Uniform();
+    Plan p{static_cast<G>(rng->Int(0, 3)),
+           kMixedPalette[rng->Int(0, static_cast<int>(std::size(kMixedPalette)) - 1)],
+           r < 0.2 ? 0 : r < 0.5 ? 1 : r < 0.8 ? 2 : 3, covers[rng->Int(0, 4)], kMixedWrinkles};
+    if (rng->Uniform() < 0.25) {
+      const int k = rng->Int(0, 2);
+      if (k == 0) { p.color = kWhite; p.cover = kCoverPaleGrey; }
+      if (k == 1) { p.color = kPaleGrey; p.cover = kCoverWhite; }
+      if (k == 2) { p.color = kCream; p.cover = kCoverBeige; }
+    }
     return p;
   }
   // mixed
@@ -131,13 +148,14 @@ int PresetDefaultCount(const std::string& preset) {
   if (preset == "mixed") return 12;
   if (preset == "hard") return 8;
   if (preset == "dense" || preset == "room") return 1;
-  throw Error("unknown preset '" + preset + "' (paper10, tune, mixed, hard, dense, room)");
+  if (preset == "household") return 12;
+  throw Error("unknown preset '" + preset + "' (paper10, tune, mixed, hard, dense, room, household)");
 }
 
 void SceneOptions::Check() const {
   const auto& n = Names();
   IRONKIT_CHECK(std::find(n.begin(), n.end(), preset) != n.end(), "SceneOptions.preset = '",
-                preset, "' is invalid: must be one of paper10, tune, mixed, hard, dense, room");
+                preset, "' is invalid: must be one of paper10, tune, mixed, hard, dense, room, household");
   IRONKIT_CHECK_OPTION(index >= 0, "SceneOptions.index", index, ">= 0");
 }
 
@@ -158,6 +176,19 @@ ScannerOptions PresetScannerOptions(const std::string& preset) {
     o.tilt_span_deg = 30.0;
     o.margin_xy = 0.25;
     o.box_z_min = -0.95;
+  }
+  if (preset == "household") {
+    // A whole-scene KinectFusion volume: the floor, the walls and furniture within 0.25 m of
+    // the board, objects up to 0.33 m above it; uniform 3.5 mm voxels (floor and walls are
+    // most of the surface: a scan is about 150-400k vertices). Structured-light effects on
+    // (disparity steps, projector shadow, edge loss).
+    o.voxel = 0.0035;
+    o.margin_xy = 0.25;
+    o.box_z_min = -0.95;
+    o.box_z_max = 0.33;
+    o.disparity_step_px = 0.125;
+    o.projector_shadow = true;
+    o.edge_dropout = 0.5;
   }
   return o;
 }
@@ -233,6 +264,7 @@ Scene MakeScene(const SceneOptions& options) {
       break;
   }
   scene.garment_yaw_deg = yaw_deg;
+  scene.garment_centre = Vec2d(cx, cy);
   GarmentGrid& g = scene.garment;
   g.cell = 0.002;
   const double half_x = 0.5 * board.length + 0.04, half_y = board.tail_half_width + 0.27;
@@ -325,7 +357,7 @@ Scene MakeScene(const SceneOptions& options) {
     }
     // mixed/hard: a garment too small for its plan keeps the wrinkles that fit (recorded in
     // the scene); the bundled presets must get exactly their plan.
-    if (!placed && (options.preset == "mixed" || options.preset == "hard") && w > 0) break;
+    if (!placed && (options.preset == "mixed" || options.preset == "hard" || options.preset == "household") && w > 0) break;
     IRONKIT_CHECK(placed, "MakeScene: could not place wrinkle ", w + 1, " of ", plan.wrinkles,
                   " on the ", ToString(plan.type), " (preset ", options.preset, ", seed ",
                   options.seed, ", index ", options.index, ")");
@@ -358,6 +390,7 @@ Scene MakeScene(const SceneOptions& options) {
     if (!g.wrinkle_id[i]) g.height[i] = g.flat[i];
 
   PlaceRobot(RobotPlacement{}, &scene);
+  if (options.preset == "household") internal::MakeHouseholdExtras(&scene, &rng);
   return scene;
 }
 

@@ -44,6 +44,10 @@ inline std::uint64_t MixSeed(std::uint64_t a, std::uint64_t b, std::uint64_t c =
 // seen from p (p = q + distance * n for points outside).
 double NearestOutlinePoint(const Board& board, const Vec2d& p, Vec2d* q, Vec2d* n);
 
+// Adds the household preset's room, furniture, objects, patterns, sensor pose and export plan
+// to a base scene made by MakeScene (household.cc).
+void MakeHouseholdExtras(Scene* scene, Rng* rng);
+
 // Lambert shading of a base colour under the scene's fixed light (board frame).
 Rgb Shade(const Rgb& base, const Vec3d& normal_board, double jitter);
 

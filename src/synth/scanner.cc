@@ -72,13 +72,48 @@ std::vector<Triangle> BuildMesh(const Scene& scene) {
       tris.push_back({t0, b1, b0});
     }
   }
+  // Household furniture and objects: boxes (6 faces) and 24-sided cylinders with a top cap.
+  for (const SceneObject& o : scene.objects)
+    for (const SceneObject::Part& part : o.parts) {
+      const double c = std::cos(part.yaw), sn = std::sin(part.yaw);
+      auto at = [&](double u, double v, double z) {
+        return Eigen::Vector3f(static_cast<float>(part.centre.x() + c * u - sn * v),
+                               static_cast<float>(part.centre.y() + sn * u + c * v),
+                               static_cast<float>(part.centre.z() + z));
+      };
+      const double hz = part.half.z();
+      if (part.cylinder) {
+        const double r = part.half.x();
+        const Eigen::Vector3f top = at(0, 0, hz);
+        for (int k = 0; k < 24; ++k) {
+          const double a0 = 2 * kPi * k / 24, a1 = 2 * kPi * (k + 1) / 24;
+          const Eigen::Vector3f t0 = at(r * std::cos(a0), r * std::sin(a0), hz),
+                                t1 = at(r * std::cos(a1), r * std::sin(a1), hz),
+                                b0 = at(r * std::cos(a0), r * std::sin(a0), -hz),
+                                b1 = at(r * std::cos(a1), r * std::sin(a1), -hz);
+          tris.push_back({t0, t1, b1});
+          tris.push_back({t0, b1, b0});
+          tris.push_back({top, t0, t1});
+        }
+        continue;
+      }
+      const double hx = part.half.x(), hy = part.half.y();
+      Eigen::Vector3f v[8];
+      for (int k = 0; k < 8; ++k) v[k] = at(k & 1 ? hx : -hx, k & 2 ? hy : -hy, k & 4 ? hz : -hz);
+      const int quads[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+      for (const auto& q : quads) {
+        tris.push_back({v[q[0]], v[q[1]], v[q[2]]});
+        tris.push_back({v[q[0]], v[q[2]], v[q[3]]});
+      }
+    }
   return tris;
 }
 
 // Noise-free render into true_depth / incidence.
+// normals_board (optional): the surface normal per pixel in the board frame, facing the camera.
 void Rasterise(const Scene& scene, const std::vector<Triangle>& tris,
                const Eigen::Isometry3d& board_from_camera, const ScannerOptions& o,
-               DepthFrame* f) {
+               DepthFrame* f, std::vector<Eigen::Vector3f>* normals_board = nullptr) {
   const CameraIntrinsics& K = o.intrinsics;
   const int W = K.width, H = K.height;
   f->width = W;
@@ -86,7 +121,13 @@ void Rasterise(const Scene& scene, const std::vector<Triangle>& tris,
   const float inf = std::numeric_limits<float>::infinity();
   std::vector<float> zbuf(static_cast<std::size_t>(W) * H, inf);
   f->incidence_deg.assign(zbuf.size(), 0.f);
+  if (normals_board) normals_board->assign(zbuf.size(), Eigen::Vector3f::UnitZ());
   const Eigen::Matrix3d R = board_from_camera.rotation();
+  auto in_room = [&](const Vec3d& p, const Wall* except) {
+    for (const Wall& w : scene.walls)
+      if (&w != except && w.Distance(p.head<2>()) < -1e-9) return false;
+    return true;
+  };
   const Vec3d origin = board_from_camera.translation();
   // Analytic planes: the board top (inside its outline) and the floor.
   for (int v = 0; v < H; ++v)
@@ -100,10 +141,26 @@ void Rasterise(const Scene& scene, const std::vector<Triangle>& tris,
         if (t <= 0) continue;
         const Vec3d p = origin + t * d;
         if (plane_z == 0.0 && !scene.board.Contains(p.head<2>())) continue;
+        if (plane_z != 0.0 && !in_room(p, nullptr)) continue;
         const std::size_t i = static_cast<std::size_t>(v) * W + u;
         if (t < zbuf[i]) {
           zbuf[i] = static_cast<float>(t);
           f->incidence_deg[i] = static_cast<float>(std::acos(std::min(1.0, cos_inc)) * 180 / kPi);
+          if (normals_board) (*normals_board)[i] = Eigen::Vector3f::UnitZ();
+        }
+      }
+      for (const Wall& w : scene.walls) {  // vertical planes, floor to top, facing the room
+        const double dn = w.normal.dot(d.head<2>());
+        if (dn >= 0) continue;
+        const double t = -w.Distance(origin.head<2>()) / dn;
+        if (t <= 0) continue;
+        const Vec3d p = origin + t * d;
+        if (p.z() < -scene.board.height || p.z() > w.top || !in_room(p, &w)) continue;
+        const std::size_t i = static_cast<std::size_t>(v) * W + u;
+        if (t < zbuf[i]) {
+          zbuf[i] = static_cast<float>(t);
+          f->incidence_deg[i] = static_cast<float>(std::acos(std::min(1.0, -dn / d.norm())) * 180 / kPi);
+          if (normals_board) (*normals_board)[i] = Eigen::Vector3f(w.normal.x(), w.normal.y(), 0.f);
         }
       }
     }
@@ -140,6 +197,10 @@ void Rasterise(const Scene& scene, const std::vector<Triangle>& tris,
           const Eigen::Vector3f ray((u - cx) / fx, (v - cy) / fy, 1.f);
           const float cos_inc = std::abs(n.dot(ray)) / ray.norm();
           f->incidence_deg[i] = static_cast<float>(std::acos(std::min(1.f, cos_inc)) * 180 / kPi);
+          if (normals_board) {
+            const Eigen::Vector3f nc = n.dot(ray) > 0 ? Eigen::Vector3f(-n) : n;
+            (*normals_board)[i] = (board_from_camera.rotation().cast<float>() * nc);
+          }
         }
       }
   }
@@ -147,6 +208,60 @@ void Rasterise(const Scene& scene, const std::vector<Triangle>& tris,
   for (std::size_t i = 0; i < zbuf.size(); ++i) {
     const float z = zbuf[i];
     f->true_depth[i] = (z == inf || z < o.min_range || z > o.max_range) ? 0.f : z;
+  }
+}
+
+// Disparity quantisation, projector shadows and lost edge pixels (ScannerOptions); off by
+// default. Uses its own RNG stream, so the depth noise of the other presets is unchanged.
+void StructuredLightEffects(const ScannerOptions& o, std::uint64_t frame_seed, DepthFrame* f) {
+  const int W = f->width, H = f->height;
+  const double fb = o.intrinsics.fx * o.baseline;
+  if (o.projector_shadow) {
+    // The projector sits `baseline` to the camera's +x: a pixel is lit only when no nearer
+    // surface to its right covers the same projector column p = u - fx b / z.
+    std::vector<std::uint8_t> shadow(f->true_depth.size(), 0);
+    for (int v = 0; v < H; ++v) {
+      double min_p = std::numeric_limits<double>::infinity();
+      for (int u = W - 1; u >= 0; --u) {
+        const std::size_t i = static_cast<std::size_t>(v) * W + u;
+        const double z = f->true_depth[i];
+        if (z <= 0) continue;
+        const double p = u - fb / z;
+        if (min_p < p - 0.5) shadow[i] = 1;
+        min_p = std::min(min_p, p);
+      }
+    }
+    for (std::size_t i = 0; i < shadow.size(); ++i)
+      if (shadow[i]) f->depth[i] = 0.f;
+  }
+  if (o.edge_dropout > 0) {
+    internal::Rng rng(internal::MixSeed(frame_seed, 0xED6Eull));
+    std::vector<std::uint8_t> drop(f->true_depth.size(), 0);
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * W + u;
+        const double r = rng.Uniform();
+        const float z = f->true_depth[i];
+        if (z <= 0) continue;
+        bool edge = false;
+        const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+        for (int k = 0; k < 4 && !edge; ++k) {
+          const int uu = u + du[k], vv = v + dv[k];
+          if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+          const float zn = f->true_depth[static_cast<std::size_t>(vv) * W + uu];
+          edge = zn <= 0 || std::abs(zn - z) > o.edge_jump;
+        }
+        if (edge && r < o.edge_dropout) drop[i] = 1;
+      }
+    for (std::size_t i = 0; i < drop.size(); ++i)
+      if (drop[i]) f->depth[i] = 0.f;
+  }
+  if (o.disparity_step_px > 0) {
+    for (float& z : f->depth) {
+      if (z <= 0) continue;
+      const double disparity = std::round(fb / z / o.disparity_step_px) * o.disparity_step_px;
+      z = disparity > 0 ? static_cast<float>(fb / disparity) : 0.f;
+    }
   }
 }
 
@@ -169,6 +284,7 @@ void AddSensorEffects(const ScannerOptions& o, std::uint64_t frame_seed, DepthFr
                                               ((0.5 * kPi - theta) * (0.5 * kPi - theta)));
     f->depth[i] = static_cast<float>(z + sigma * g);
   }
+  StructuredLightEffects(o, frame_seed, f);
 }
 
 std::vector<std::pair<double, double>> SweepAngles(const Scene& scene, const ScannerOptions& o) {
@@ -243,6 +359,12 @@ void ScannerOptions::Check() const {
   IRONKIT_CHECK_OPTION(box_z_min < 0 && box_z_max > 0, "ScannerOptions.box_z_min/box_z_max",
                        box_z_min, "< 0 with box_z_max > 0");
   IRONKIT_CHECK_OPTION(threads >= 0, "ScannerOptions.threads", threads, ">= 0");
+  IRONKIT_CHECK_OPTION(disparity_step_px >= 0 && disparity_step_px <= 2, "ScannerOptions.disparity_step_px",
+                       disparity_step_px, "in [0, 2] px");
+  IRONKIT_CHECK_OPTION(baseline > 0 && baseline < 1, "ScannerOptions.baseline", baseline, "in (0, 1) m");
+  IRONKIT_CHECK_OPTION(edge_dropout >= 0 && edge_dropout <= 1, "ScannerOptions.edge_dropout", edge_dropout,
+                       "in [0, 1]");
+  IRONKIT_CHECK_OPTION(edge_jump > 0, "ScannerOptions.edge_jump", edge_jump, "> 0 m");
   labels.Check();
 }
 
@@ -432,6 +554,8 @@ KinfuResult SimulateKinfu(const Scene& scene, const ScannerOptions& o) {
   const std::size_t n = points.size();
   std::vector<Rgb> colors(n);
   std::vector<double> label(n), garment(n);
+  const bool household = scene.household();
+  std::vector<double> surface(household ? n : 0);
   const std::uint64_t color_seed = internal::MixSeed(base_seed, 0xC0104ull);
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -440,15 +564,80 @@ KinfuResult SimulateKinfu(const Scene& scene, const ScannerOptions& o) {
     Vec3d nb = res.board_from_scan.rotation() * normals[i].cast<double>();
     if (nb.norm() < 1e-9) nb = Vec3d::UnitZ();
     internal::Rng jr(internal::MixSeed(color_seed, i));
-    const Rgb base = truth.surface == Surface::kNone ? scene.board.cover_color : truth.color;
+    const Rgb none = household ? scene.wall_fallback_color : scene.board.cover_color;
+    const Rgb base = truth.surface == Surface::kNone ? none : truth.color;
     colors[i] = internal::Shade(base, nb, 0.03 * (2.0 * jr.Uniform() - 1.0));
     label[i] = truth.label;
     garment[i] = truth.surface == Surface::kGarment ? 1.0 : 0.0;
+    if (household) surface[i] = static_cast<double>(truth.surface);
   }
+  if (household && scene.export_normals) {
+    // The TSDF gradient points from behind the surface to the free space the camera saw.
+    res.scan.normals.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      Eigen::Vector3f g = normals[i];
+      if (g.norm() < 1e-12f) g = -points[i];
+      res.scan.normals[i] = g.normalized();
+    }
+  }
+  std::vector<Vec3f> kept_normals = std::move(res.scan.normals);
   res.scan = MakeScan(std::move(points), std::move(colors));
+  res.scan.normals = std::move(kept_normals);
   res.scan.vertex_properties["label"] = std::move(label);
   res.scan.vertex_properties["garment"] = std::move(garment);
+  if (household) res.scan.vertex_properties["surface"] = std::move(surface);
   return res;
+}
+
+void RgbdFrameOptions::Check() const {
+  IRONKIT_CHECK_OPTION(color_shift_px >= 0 && color_shift_px <= 8, "RgbdFrameOptions.color_shift_px",
+                       color_shift_px, "in [0, 8] px");
+}
+
+RgbdFrame SimulateRgbdFrame(const Scene& scene, const ScannerOptions& scanner,
+                            const RgbdFrameOptions& options) {
+  scanner.Check();
+  options.Check();
+  RgbdFrame out;
+  out.intrinsics = scanner.intrinsics;
+  out.board_from_camera = scene.BoardFromScan();
+  const std::vector<Triangle> tris = BuildMesh(scene);
+  DepthFrame f;
+  std::vector<Eigen::Vector3f> normals;
+  Rasterise(scene, tris, out.board_from_camera, scanner, &f, &normals);
+  const std::uint64_t seed =
+      internal::MixSeed(scene.seed, static_cast<std::uint64_t>(scene.index), options.seed + 0xF4A3Eull);
+  AddSensorEffects(scanner, seed, &f);
+  out.depth = std::move(f.depth);
+  out.true_depth = std::move(f.true_depth);
+  const CameraIntrinsics& K = scanner.intrinsics;
+  const int W = K.width, H = K.height;
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  const LabelGrid labels = ComputeLabelGrid(scene, scanner.labels);
+  std::vector<Rgb> rendered(n, scene.wall_fallback_color);
+  out.surface.assign(n, 0);
+  out.label.assign(n, 0);
+  internal::Rng jitter(internal::MixSeed(seed, 0xC0104ull));
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * W + u;
+      const double j = 0.03 * (2.0 * jitter.Uniform() - 1.0);
+      const double z = out.true_depth[i];
+      if (z <= 0) continue;
+      const Vec3d p_cam(z * (u - K.cx) / K.fx, z * (v - K.cy) / K.fy, z);
+      const PointTruth truth = ClassifyPoint(scene, labels, out.board_from_camera * p_cam);
+      out.surface[i] = static_cast<std::uint8_t>(truth.surface);
+      out.label[i] = truth.label;
+      const Rgb none = scene.household() ? scene.wall_fallback_color : scene.board.cover_color;
+      rendered[i] = internal::Shade(truth.surface == Surface::kNone ? none : truth.color,
+                                    normals[i].cast<double>(), j);
+    }
+  out.color.resize(n);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u)
+      out.color[static_cast<std::size_t>(v) * W + u] =
+          rendered[static_cast<std::size_t>(v) * W + std::min(W - 1, u + options.color_shift_px)];
+  return out;
 }
 
 }  // namespace ironkit::synth

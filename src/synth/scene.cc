@@ -255,7 +255,9 @@ LabelGrid ComputeLabelGrid(const Scene& scene, const LabelOptions& options) {
   return out;
 }
 
-PointTruth ClassifyPoint(const Scene& scene, const LabelGrid& labels, const Vec3d& p) {
+namespace {
+// The board, its legs, the floor and the garment (every preset).
+PointTruth ClassifyBoardAndGarment(const Scene& scene, const LabelGrid& labels, const Vec3d& p) {
   // Tolerances cover TSDF smoothing and residual depth noise (a few mm).
   constexpr double kTol = 0.008;
   const Board& b = scene.board;
@@ -273,12 +275,12 @@ PointTruth ClassifyPoint(const Scene& scene, const LabelGrid& labels, const Vec3
         p.z() > g.height[g.Index(ix, iy)] - kTol) {
       out.surface = Surface::kGarment;
       out.label = labels.label.empty() ? 0 : labels.label[g.Index(ix, iy)];
-      out.color = scene.garment_color;
+      out.color = scene.garment_pattern.At(scene.LayoutUv(xy), scene.garment_color);
       return out;
     }
     if (p.z() > -kTol) {
       out.surface = Surface::kBoard;
-      out.color = b.cover_color;
+      out.color = scene.cover_pattern.At(xy, b.cover_color);
       return out;
     }
   }
@@ -289,9 +291,15 @@ PointTruth ClassifyPoint(const Scene& scene, const LabelGrid& labels, const Vec3
     const double len = bz >= 0 ? r * std::clamp(std::atan2(a, bz), 0.0, 0.5 * kPi)
                                : 0.5 * kPi * r + (-bz);
     const Vec2d layout = q + n * len;
-    if (len <= scene.drape_max + kTol && g.CellOf(layout, &ix, &iy) && g.mask[g.Index(ix, iy)]) {
+    // Household scenes have walls and furniture beside the board: the point must also lie at
+    // the hanging cloth's distance from the edge (r sin(phi) on the bend, r below it).
+    const bool near_cloth =
+        !scene.household() ||
+        std::abs(a - (bz >= 0 ? r * std::sin(std::clamp(std::atan2(a, bz), 0.0, 0.5 * kPi)) : r)) < 1.5 * kTol;
+    if (near_cloth && len <= scene.drape_max + kTol && g.CellOf(layout, &ix, &iy) &&
+        g.mask[g.Index(ix, iy)]) {
       out.surface = Surface::kGarment;
-      out.color = scene.garment_color;
+      out.color = scene.garment_pattern.At(scene.LayoutUv(layout), scene.garment_color);
       return out;
     }
     if (e < kTol && p.z() > -b.thickness - kTol) {
@@ -319,6 +327,34 @@ PointTruth ClassifyPoint(const Scene& scene, const LabelGrid& labels, const Vec3
     out.color = b.cover_color;
   }
   return out;
+}
+
+}  // namespace
+
+PointTruth ClassifyPoint(const Scene& scene, const LabelGrid& labels, const Vec3d& p) {
+  const PointTruth base = ClassifyBoardAndGarment(scene, labels, p);
+  if (!scene.household() || base.surface == Surface::kGarment) return base;
+  // Objects on the board stand above its cover (whose points keep "board"); furniture.
+  constexpr double kTol = 0.008;
+  for (const SceneObject& o : scene.objects) {
+    if (o.on_board && p.z() < 0.004) continue;
+    for (const SceneObject::Part& part : o.parts)
+      if (std::abs(part.SignedDistance(p)) < kTol) {
+        PointTruth out;
+        out.surface = o.on_board ? Surface::kObject : Surface::kFurniture;
+        out.color = o.color;
+        return out;
+      }
+  }
+  if (base.surface == Surface::kBoard || base.surface == Surface::kLeg) return base;
+  for (const Wall& w : scene.walls)
+    if (std::abs(w.Distance(p.head<2>())) < kTol && p.z() < w.top + kTol) {
+      PointTruth out;
+      out.surface = Surface::kWall;
+      out.color = w.color;
+      return out;
+    }
+  return base;
 }
 
 void LabelScan(const Scene& scene, const Eigen::Isometry3d& board_from_scan,

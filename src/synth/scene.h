@@ -124,6 +124,55 @@ struct HeadModel {
   Eigen::Isometry3d RobotFromCamera(double pan_deg, double tilt_deg) const;
 };
 
+// A colour pattern over a surface, evaluated at a point of that surface's own 2D frame (m):
+// the garment's layout frame (u along its long axis, v across) or the board's xy.
+struct Pattern {
+  enum class Kind { kSolid, kStripes, kChecks, kDots, kPrint };
+  Kind kind = Kind::kSolid;
+  std::vector<Rgb> colors;  // [0] = ground colour; stripes/checks cycle through all, dots use 1..
+  double period = 0.03;     // m, stripe period / dot grid spacing
+  double angle_rad = 0.0;   // stripe direction in the pattern frame
+  double duty = 0.5;        // stripes: fraction of a period in the next colour; dots: max radius / period
+  std::uint64_t seed = 0;   // dot / print layout
+  // The colour at p; `fallback` when the pattern is solid or has no colours.
+  Rgb At(const Vec2d& p, const Rgb& fallback) const;
+};
+const char* ToString(Pattern::Kind kind);  // "solid", "stripes", "checks", "dots", "print"
+
+// A vertical wall of the room (household scenes): the plane through `point` with the
+// horizontal unit `normal` pointing into the room (towards the board), from the floor up to
+// `top` (board-frame z). Points on the other side are outside the room.
+struct Wall {
+  Vec2d point = Vec2d::Zero();
+  Vec2d normal = Vec2d::UnitY();
+  double top = 1.5;        // m, board-frame z of its top edge
+  double distance = 0.0;   // m, gap between the board outline and the wall (0 = touching)
+  std::string side;        // "back" (+y), "tail" (-x) or "nose" (+x)
+  Rgb color{228, 226, 218};
+  // Signed distance of board-frame xy p to the wall face, positive inside the room.
+  double Distance(const Vec2d& p) const { return normal.dot(p - point); }
+};
+
+// Furniture or an object standing on the board (household scenes), made of vertical boxes
+// and cylinders in the board frame.
+struct SceneObject {
+  enum class Kind { kTable, kShelf, kClutterBox, kIron, kBottle };
+  struct Part {
+    bool cylinder = false;
+    Vec3d centre = Vec3d::Zero();    // board frame, m
+    double yaw = 0.0;                // rad about board z
+    Vec3d half = Vec3d::Constant(0.05);  // box half extents; cylinder: x = radius, z = half height
+    // Signed distance of board-frame p to the part's surface (negative inside).
+    double SignedDistance(const Vec3d& p) const;
+  };
+  Kind kind = Kind::kTable;
+  std::vector<Part> parts;
+  Rgb color{160, 120, 80};
+  double top_z = 0.0;  // m, board-frame z of its highest horizontal face
+  bool on_board = false;  // stands on the board top (an iron, a bottle), else on the floor
+};
+const char* ToString(SceneObject::Kind kind);  // "table", "shelf", "clutter_box", "iron", "bottle"
+
 struct Scene {
   std::string preset;
   std::uint64_t seed = 0;
@@ -139,6 +188,21 @@ struct Scene {
   double drape_max = 0.25;      // m, longest hanging length kept
   HeadModel head;
   Eigen::Isometry3d robot_from_board = Eigen::Isometry3d::Identity();
+  // Household scenes (preset "household"; empty/solid elsewhere, so the other presets are
+  // unchanged): the garment's layout frame, colour patterns, the room and its objects.
+  Vec2d garment_centre = Vec2d::Zero();  // board xy of the layout frame's origin
+  Pattern garment_pattern;               // in the layout frame (u along the garment, v across)
+  Pattern cover_pattern;                 // in the board's xy
+  std::vector<Wall> walls;
+  std::vector<SceneObject> objects;
+  Rgb wall_fallback_color{150, 150, 150};  // colour of a vertex on no known surface
+  // How a scan of this scene is exported (household plans mix them; the CLI can force them).
+  bool export_up = true;        // record the up axis / frames in dataset.json
+  bool export_color = true;     // write colour
+  bool export_normals = false;  // write the TSDF normals (pointing to the free space seen)
+  bool household() const { return !walls.empty() || !objects.empty() || preset == "household"; }
+  // The garment layout frame's coordinates (u, v) of board xy p.
+  Vec2d LayoutUv(const Vec2d& p_board) const;
 
   Eigen::Isometry3d BoardFromCamera(double pan_deg, double tilt_deg) const;
   // The scan frame: camera at (head.pan0_deg, head.tilt0_deg).
@@ -181,7 +245,11 @@ struct LabelGrid {
 };
 LabelGrid ComputeLabelGrid(const Scene& scene, const LabelOptions& options = {});
 
-enum class Surface : std::uint8_t { kNone = 0, kFloor, kBoard, kLeg, kGarment };
+// Vertex property "surface" of household scans uses these codes.
+enum class Surface : std::uint8_t {
+  kNone = 0, kFloor, kBoard, kLeg, kGarment, kWall, kFurniture, kObject
+};
+const char* ToString(Surface surface);  // "none", "floor", "board", ...
 struct PointTruth {
   Surface surface = Surface::kNone;
   std::uint8_t label = 0;  // 1-based wrinkle id or 0
@@ -207,7 +275,12 @@ void PressFlat(GarmentGrid* garment, const Vec2d& centre_board, double yaw_rad,
 // Presets: "paper10" (10 scans: 1 wrinkle x5, 2 wrinkles x5), "tune" (flat, 1, 2, 3 wrinkles),
 // "mixed" (all garments and colours, 0-3 wrinkles), "hard" (white on light grey, dark on dark,
 // wide shallow wrinkles, more sensor noise), "dense" (a 2-wrinkle scene for --points), "room"
-// (the dense scene scanned with a wide sweep that takes in the floor: ~500k vertices).
+// (the dense scene scanned with a wide sweep that takes in the floor: ~500k vertices),
+// "household" (12 by default: floor, walls at random distances incl. touching the board's back
+// edge, a table / shelf / clutter box with tops near the board's height, an iron or a bottle
+// on the board, striped / checked / dotted / printed garments and covers, low-contrast pairs,
+// 0-3 wrinkles, a random sensor pose; per scan a mix of exports without up axis, without
+// colour, with normals; see MakeHouseholdExtras in household.cc).
 std::vector<std::string> PresetNames();
 int PresetDefaultCount(const std::string& preset);  // @throws Error for an unknown preset
 
@@ -231,6 +304,10 @@ struct RobotPlacement {
 };
 // Sets scene->head (tilt0) and scene->robot_from_board. @throws Error for a tilt out of (5, 89).
 void PlaceRobot(const RobotPlacement& placement, Scene* scene);
+// A free sensor (hand-held or on a tripod) instead of the robot's head: the scan frame becomes
+// board_from_camera, the sweep pans/tilts about the camera's own centre; robot_from_board is
+// kept. board_from_camera's rotation must be a proper rotation.
+void PlaceFreeCamera(const Eigen::Isometry3d& board_from_camera, Scene* scene);
 
 // ---------------------------------------------------------------------------------------------
 // Scanner
@@ -261,6 +338,16 @@ struct ScannerOptions {
   double grazing_start_deg = 65.0;
   double grazing_full_deg = 82.0;
   double random_dropout = 0.01;  // probability of a missing pixel anywhere
+  // Structured-light effects (0 / false = off, the default of every preset but "household"):
+  // depth from disparity quantised to steps of disparity_step_px (Kinect v1: 1/8 px, so the
+  // depth step is z^2 * step / (fx * baseline), 3.2 mm at 1 m), the projector's shadow beside
+  // foreground edges (no reading where the projector, `baseline` to the camera's +x, does not
+  // see the surface) and pixels lost next to a depth jump of more than edge_jump.
+  double disparity_step_px = 0.0;  // px
+  double baseline = 0.075;         // m, projector to camera along the camera's +x
+  bool projector_shadow = false;
+  double edge_dropout = 0.0;       // probability of losing a pixel beside a depth jump
+  double edge_jump = 0.02;         // m
   // TSDF fusion, restricted to a box around the board (board frame, m).
   double voxel = 0.0025;        // m; ~100k vertices for a board-top scene
   double truncation_voxels = 4; // truncation distance in voxels
@@ -285,6 +372,30 @@ struct DepthFrame {
 };
 DepthFrame RenderDepth(const Scene& scene, const Eigen::Isometry3d& board_from_camera,
                        const ScannerOptions& options, std::uint64_t frame_seed);
+
+// One organised RGB-D frame as a Kinect / Xtion delivers it, with per-pixel ground truth taken
+// from the noise-free surface seen through each pixel (camera frame: x right, y down, z forward).
+struct RgbdFrame {
+  CameraIntrinsics intrinsics;
+  Eigen::Isometry3d board_from_camera = Eigen::Isometry3d::Identity();
+  std::vector<float> depth;        // m along the optical axis, noisy, quantised; 0 = no reading
+  std::vector<float> true_depth;   // noise-free; 0 = nothing in range
+  std::vector<Rgb> color;          // registered colour (shifted by color_shift_px: bleeding)
+  std::vector<std::uint8_t> surface;  // Surface code of the noise-free point
+  std::vector<std::uint8_t> label;    // 1-based wrinkle id or 0
+  std::size_t Index(int u, int v) const { return static_cast<std::size_t>(v) * intrinsics.width + u; }
+};
+struct RgbdFrameOptions {
+  // Colour-to-depth misregistration (px, along +x): colour of a foreground edge bleeds onto
+  // the background beside it, as with a factory-registered Kinect. 0 = exact registration.
+  int color_shift_px = 1;
+  std::uint64_t seed = 0;  // noise seed (combined with the scene seed)
+  void Check() const;
+};
+// Renders the scene from the scan frame's camera (the head's reference pose: the same camera
+// frame as the fused scan of the scene) with `scanner`'s noise and structured-light effects.
+RgbdFrame SimulateRgbdFrame(const Scene& scene, const ScannerOptions& scanner,
+                            const RgbdFrameOptions& options = {});
 
 struct KinfuResult {
   Scan scan;                          // scan (camera) frame, "label" and "garment" properties
