@@ -148,27 +148,34 @@ echo "slurm array of 4: $(awk "BEGIN {print $(date +%s.%N) - $t0}") s"
 compare "$SCRATCH/s1" || fail "run 1"
 [ "$(grep -c '^shards' "$SCRATCH/s1/slurm/jobs.txt")" = 1 ] || fail "run 1 resubmitted shards though none failed"
 
-# --- 2. one task killed mid-way, resubmitted with --resume ---
-"$IRONKIT" eval "${COMMON[@]}" -o "$SCRATCH/s2" --slurm --array-size 4 | tee "$SCRATCH/s2.submit"
-array=$(awk '/^shards job/ {print $3; exit}' "$SCRATCH/s2.submit" | tr -d :)
+# --- 2. one task killed mid-way, resubmitted with --resume (up to 3 tries to catch one) ---
 killed=""
-deadline=$(($(date +%s) + 180))
-while [ -z "$killed" ] && [ "$(date +%s)" -lt "$deadline" ]; do
-  for i in 1 2 3 4; do
-    log="$SCRATCH/s2/shards/shard-0$i-of-04.jsonl"
-    [ -f "$log" ] || continue
-    n=$(grep -c '"kind":"scan"' "$log" || true)
-    total=$("$PY" -c 'import json,sys; print(json.loads(open(sys.argv[1]).readline())["scans_in_shard"])' "$log" 2>/dev/null || echo 0)
-    if [ "$n" -ge 1 ] && [ "$total" -ge $((n + 2)) ] && ! grep -q '"kind":"done"' "$log"; then
-      scancel "${array}_$i"
-      killed=$i
-      echo "killed task ${array}_$i after $n of $total scans"
-      break
-    fi
+for attempt in 1 2 3; do
+  rm -rf "$SCRATCH/s2"
+  "$IRONKIT" eval "${COMMON[@]}" -o "$SCRATCH/s2" --slurm --array-size 4 | tee "$SCRATCH/s2.submit"
+  array=$(awk '/^shards job/ {print $3; exit}' "$SCRATCH/s2.submit" | tr -d :)
+  deadline=$(($(date +%s) + 180))
+  while [ -z "$killed" ] && [ "$(date +%s)" -lt "$deadline" ]; do
+    for i in 1 2 3 4; do
+      log="$SCRATCH/s2/shards/shard-0$i-of-04.jsonl"
+      [ -f "$log" ] || continue
+      n=$(grep -c '"kind":"scan"' "$log" || true)
+      total=$(head -1 "$log" | grep -o '"scans_in_shard":[0-9]*' | cut -d: -f2)
+      if [ "$n" -ge 1 ] && [ "${total:-0}" -ge $((n + 3)) ] && ! grep -q '"kind":"done"' "$log"; then
+        scancel "${array}_$i"
+        killed=$i
+        echo "killed task ${array}_$i after $n of $total scans"
+        break
+      fi
+    done
+    [ -z "$(squeue -h -o %i)" ] && break
+    sleep 0.02
   done
-  sleep 0.05
+  [ -n "$killed" ] && break
+  wait_merged "$SCRATCH/s2" 240
+  echo "attempt $attempt: every shard finished before one was caught mid-way; again"
 done
-[ -n "$killed" ] || fail "no task was caught mid-way (every shard finished too fast or none started)"
+[ -n "$killed" ] || fail "no task was caught mid-way in 3 tries (every shard finished too fast)"
 wait_merged "$SCRATCH/s2" 240
 compare "$SCRATCH/s2" || fail "run 2"
 grep -q "^shards .* array $killed of 4" "$SCRATCH/s2/slurm/jobs.txt" || fail "shard $killed was not resubmitted: $(cat "$SCRATCH/s2/slurm/jobs.txt")"
