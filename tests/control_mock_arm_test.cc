@@ -9,14 +9,16 @@
 namespace ironkit::control {
 namespace {
 
-// A board with a cloth whose height field has one ridge along x (for the flattening test).
+// A board with a cloth height field: by default one ridge along x (for the flattening tests);
+// `excess(x, y)` gives another field of heights above the flat cloth.
 class RidgeCloth : public ContactSurface {
  public:
   static constexpr double kCell = 0.002, kFlat = 0.002, kRidge = 0.01;
-  RidgeCloth() : n_(200), height_(n_ * n_, kFlat) {
+  RidgeCloth() : RidgeCloth([](double, double y) { return std::abs(y) < 0.01 ? kRidge : 0.0; }) {}
+  template <class F>
+  explicit RidgeCloth(F excess) : n_(200), height_(n_ * n_, kFlat) {
     for (int iy = 0; iy < n_; ++iy)
-      for (int ix = 0; ix < n_; ++ix)
-        if (std::abs(Y(iy)) < 0.01) height_[iy * n_ + ix] = kFlat + kRidge;
+      for (int ix = 0; ix < n_; ++ix) height_[iy * n_ + ix] = kFlat + excess(X(ix), Y(iy));
   }
   double X(int ix) const { return (ix - n_ / 2) * kCell; }
   double Y(int iy) const { return (iy - n_ / 2) * kCell; }
@@ -157,13 +159,16 @@ TEST(MockArm, PressingFlattensTheRidgeUnderThePlateOnly) {
   MockArm arm(model, &cloth, o);
   EXPECT_NEAR(arm.contact().normal_force, o.k_garment * RidgeCloth::kRidge * 3.0 / 15.0, 1e-3);
   arm.Send({});  // hold one period
-  EXPECT_EQ(cloth.presses, 1);
+  EXPECT_EQ(cloth.presses, 3 * 27);  // the tiles of the 3 pressed sample rows, 27 samples each
+  EXPECT_EQ(arm.contact().samples_pressed, 3 * 27);
   const double keep = std::exp(-o.control_period / o.flatten_time_constant);
   EXPECT_NEAR(cloth.At(0.0, 0.0) - RidgeCloth::kFlat, keep * RidgeCloth::kRidge, 1e-6);
-  // Held at the same height, the lowered ridge pushes back less: pressing stops once the
-  // force falls below flatten_min_force (6 N * keep^k < 5 N after 3 periods).
-  for (int k = 0; k < 10; ++k) arm.Send({});
-  EXPECT_EQ(cloth.presses, 3);
+  // Held at the same height, the lowered ridge pushes back less: a tile stops flattening once
+  // its local pressure falls below flatten_min_pressure. Ridge pressure k h / A = 3000 N/m *
+  // 0.01 m / 0.0091 m^2 = 3297 Pa; 3297 keep^(k-1) >= 550 Pa for the periods k = 1 .. 27.
+  for (int k = 0; k < 39; ++k) arm.Send({});
+  EXPECT_EQ(cloth.presses, 27 * 3 * 27);
+  EXPECT_NEAR(cloth.At(0.0, 0.0) - RidgeCloth::kFlat, std::pow(keep, 27) * RidgeCloth::kRidge, 1e-6);
   // Beyond the plate's half length (0.065 m) the ridge is untouched.
   EXPECT_NEAR(cloth.At(0.1, 0.0) - RidgeCloth::kFlat, RidgeCloth::kRidge, 1e-9);
 }
@@ -175,9 +180,34 @@ TEST(MockArm, LightTouchDoesNotFlatten) {
   o.initial_q = Pose(model, 0.15, -0.35, -0.22 + RidgeCloth::kFlat + RidgeCloth::kRidge - 0.0002);
   MockArm arm(model, &cloth, o);
   EXPECT_GT(arm.contact().normal_force, 0.0);
-  EXPECT_LT(arm.contact().normal_force, o.flatten_min_force);
   arm.Send({});
+  EXPECT_GT(arm.contact().samples_in_contact, 0);
+  EXPECT_EQ(arm.contact().samples_pressed, 0);
   EXPECT_EQ(cloth.presses, 0);
+  EXPECT_NEAR(cloth.At(0.0, 0.0) - RidgeCloth::kFlat, RidgeCloth::kRidge, 1e-9);
+}
+
+// The plate rests on a tall fold under one corner (6 N in all, more than the 5 N that once
+// flattened the whole plate footprint): only the cells under the touching samples are
+// flattened; a low fold elsewhere under the plate, which the sole does not reach, stays.
+TEST(MockArm, OneCornerTouchFlattensOnlyThatCorner) {
+  const ArmModel model;
+  constexpr double kTall = 0.025, kLow = 0.003;
+  RidgeCloth cloth([](double x, double y) {
+    if (x >= 0.027 && y >= 0.0125) return kTall;  // under the samples u >= 0.03, v >= 0.015 only
+    if (y >= -0.02 && y <= -0.01) return kLow;    // a low fold across the plate
+    return 0.0;
+  });
+  MockArmOptions o = Quiet();
+  o.initial_q = Pose(model, 0.15, -0.35, -0.22 + RidgeCloth::kFlat + 0.004);  // sole 1 mm above the low fold
+  MockArm arm(model, &cloth, o);
+  EXPECT_GT(arm.contact().normal_force, 5.0);
+  arm.Send({});
+  EXPECT_EQ(arm.contact().samples_pressed, 8 * 5);  // u = 0.03 .. 0.065, v = 0.015 .. 0.035
+  const double keep = std::exp(-o.control_period / o.flatten_time_constant);
+  EXPECT_NEAR(cloth.At(0.05, 0.03) - RidgeCloth::kFlat, keep * kTall, 1e-6);
+  EXPECT_NEAR(cloth.At(0.0, -0.016) - RidgeCloth::kFlat, kLow, 1e-9);   // low fold untouched
+  EXPECT_NEAR(cloth.At(-0.05, 0.03) - RidgeCloth::kFlat, 0.0, 1e-9);    // flat cloth stays flat
 }
 
 }  // namespace

@@ -42,8 +42,8 @@ void MockArmOptions::Check() const {
                        "> 0 IU/(N m)");
   IRONKIT_CHECK_OPTION(force_noise >= 0, "MockArmOptions.force_noise", force_noise, ">= 0 IU");
   IRONKIT_CHECK_OPTION(torque_noise >= 0, "MockArmOptions.torque_noise", torque_noise, ">= 0 IU");
-  IRONKIT_CHECK_OPTION(flatten_min_force >= 0, "MockArmOptions.flatten_min_force",
-                       flatten_min_force, ">= 0 N");
+  IRONKIT_CHECK_OPTION(flatten_min_pressure >= 0, "MockArmOptions.flatten_min_pressure",
+                       flatten_min_pressure, ">= 0 N/m^2");
   IRONKIT_CHECK_OPTION(flatten_time_constant > 0, "MockArmOptions.flatten_time_constant",
                        flatten_time_constant, "> 0 s");
   IRONKIT_CHECK_OPTION(fault_missing_wrench_for >= 0, "MockArmOptions.fault_missing_wrench_for",
@@ -106,14 +106,18 @@ void MockArm::UpdateContact(double dt, bool flatten) {
   const Eigen::Isometry3d board_from_tcp = robot_from_board.inverse() * robot_from_tcp;
   const Eigen::Vector3d v_board = robot_from_board.linear().transpose() * tcp_velocity_;
 
-  // Normal force per plate sample.
+  // Normal force per plate sample; each sample stands for the du x dv tile around it.
   const Eigen::Vector2d& half = options_.plate_half_extents;
   const int nu = 1 + static_cast<int>(std::floor(2 * half.x() / options_.sample_spacing + 1e-9));
   const int nv = 1 + static_cast<int>(std::floor(2 * half.y() / options_.sample_spacing + 1e-9));
   const double per_sample = 1.0 / (nu * nv);
+  const double tile_area = 4.0 * half.x() * half.y() * per_sample;  // m^2
+  const double du = nu == 1 ? 2 * half.x() : 2 * half.x() / (nu - 1);
+  const double dv = nv == 1 ? 2 * half.y() : 2 * half.y() / (nv - 1);
   double normal = 0.0;
   Eigen::Vector3d moment_sum = Eigen::Vector3d::Zero();  // sum F_i p_i (board frame)
   int in_contact = 0;
+  std::vector<Eigen::Vector2d> pressed;  // tcp-frame (u, v) of the samples that flatten
   if (surface_ != nullptr) {
     for (int iu = 0; iu < nu; ++iu) {
       const double u = nu == 1 ? 0.0 : -half.x() + 2 * half.x() * iu / (nu - 1);
@@ -133,6 +137,9 @@ void MockArm::UpdateContact(double dt, bool flatten) {
         ++in_contact;
         normal += f;
         moment_sum += f * p;
+        if (f >= options_.flatten_min_pressure * tile_area) {
+          pressed.push_back(Eigen::Vector2d(u, v));  // its tile: du x dv around the sample
+        }
       }
     }
   }
@@ -167,11 +174,17 @@ void MockArm::UpdateContact(double dt, bool flatten) {
   true_contact_wrench_ = to_sensor(force_robot, centre_robot);
   wrench_sensor_iu_ = true_contact_wrench_ + to_sensor(weight_robot, com_robot);
 
-  if (flatten && surface_ != nullptr && normal >= options_.flatten_min_force && normal > 0.0) {
+  contact_.samples_pressed = 0;
+  if (flatten && surface_ != nullptr && !pressed.empty()) {
     const Eigen::Vector3d x_axis = board_from_tcp.linear().col(0);
     const double yaw = std::atan2(x_axis.y(), x_axis.x());
-    surface_->Press(board_from_tcp.translation().head<2>(), yaw, half,
-                    std::exp(-dt / options_.flatten_time_constant));
+    const double keep = std::exp(-dt / options_.flatten_time_constant);
+    const Eigen::Vector2d tile_half(du / 2, dv / 2);
+    for (const Eigen::Vector2d& uv : pressed) {
+      const Eigen::Vector3d c = board_from_tcp * Eigen::Vector3d(uv.x(), uv.y(), 0.0);
+      surface_->Press(c.head<2>(), yaw, tile_half, keep);
+    }
+    contact_.samples_pressed = static_cast<int>(pressed.size());
     contact_.pressing = true;
   }
 }

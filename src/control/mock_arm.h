@@ -24,10 +24,13 @@
 // with force_scale IU/N and torque_scale IU/(N m). The controller tares the bias and the
 // iron's weight before descending.
 //
-// Flattening model: while the plate's
-// total normal force is at least flatten_min_force, every garment cell under the plate
-// footprint keeps exp(-dt / flatten_time_constant) of its excess height over the flat cloth
-// per period (heat + pressure relax the fold; a pass of a few tenths of a second flattens it).
+// Flattening model: each contact sample stands for the tile around it (sample spacing x sample
+// spacing, centred on the sample; the edge samples' tiles reach half a spacing past the plate's
+// edge, where those samples read the cloth). A tile whose sample presses with a local pressure of at
+// least flatten_min_pressure keeps exp(-dt / flatten_time_constant) of the excess height over
+// the flat cloth of the garment cells under it, per period (heat + pressure relax the fold; a
+// pass of a few tenths of a second flattens it). Cells under tiles that do not touch, or touch
+// lightly, are left as they are: a plate resting on one corner irons only that corner.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -93,8 +96,9 @@ struct MockArmOptions {
   double force_noise = 2.0;    // IU, 1 sigma per axis (0.1 N)
   double torque_noise = 0.5;   // IU
   std::uint64_t seed = 1;
-  // Flattening.
-  double flatten_min_force = 5.0;      // N; half the paper's press
+  // Flattening. Local pressure (N/m^2) a sample must press with to flatten its tile: 550 Pa is
+  // 5 N (half the paper's 10 N press) spread over the whole 0.13 x 0.07 m plate.
+  double flatten_min_pressure = 550.0;
   double flatten_time_constant = 0.3;  // s
   // Injected faults (for tests and what-if runs). Times are arm clock seconds; < 0 = off.
   double fault_missing_wrench_from = -1.0;  // F/T readings missing from this time ...
@@ -108,8 +112,9 @@ struct MockArmOptions {
 struct MockContactState {
   double normal_force = 0.0;  // N, total along board +z
   int samples_in_contact = 0;
+  int samples_pressed = 0;  // samples whose tile was flattened this period
   Eigen::Vector3d tcp_board = Eigen::Vector3d::Zero();
-  bool pressing = false;  // flattening active this period
+  bool pressing = false;  // flattening active this period (samples_pressed > 0)
 };
 
 class MockArm : public Arm {
