@@ -152,6 +152,44 @@ INSTANTIATE_TEST_SUITE_P(Strategies, ControllerBothStrategies,
                          ::testing::Values(Strategy::kPosition, Strategy::kVelocity),
                          [](const auto& info) { return std::string(ToString(info.param)); });
 
+// K_f is per second: the same force law at the mock's 50 Hz and at the authors' 10 Hz gives the
+// same force response (true contact f_z after contact, noise-free). A 6 mm cloth keeps the
+// press in the cloth (3000 N/m holds 18 N before the board cover is reached), where the 10 Hz
+// loop is stable with the default gain (see ControllerOptions::force_gain). Compared from 0.6 s
+// after contact: before that the responses differ by the contact detection itself (the 10 Hz
+// descent passes f_d one 1 mm step deeper). With the gain per step (before), the 10 Hz loop was
+// 5 x slower: 50 IU apart at 0.8 s.
+TEST(ControllerForceLaw, GainPerSecondGivesTheSameResponseAt50And10Hz) {
+  constexpr double kThick = 0.006;
+  FlatBoard board(0.1, 0.15, kThick);
+  ControllerOptions co;
+  std::vector<Eigen::Vector3d> path = Line(0.2, -0.3, 0.26, -0.48);
+  for (auto& p : path) p.z() = kBoardZ + kThick;
+  const double f_dz = co.contact_threshold(2);
+  std::vector<std::vector<double>> response;  // true f_z at the sample times, per rate
+  const std::vector<double> after = {0.6, 0.8, 1.0, 1.2, 1.5, 2.0, 3.0, 4.0};
+  for (double period : {0.02, 0.1}) {
+    MockArmOptions mo = Mock(0.0);
+    mo.control_period = period;
+    const IronRun run = Iron(path, co, mo, &board);
+    ASSERT_TRUE(run.result.completed) << period << " s: " << run.result.BriefReport();
+    std::vector<double> f;
+    for (double tau : after) {
+      double value = std::nan("");
+      for (std::size_t k = 0; k < run.records.size(); ++k)
+        if (run.records[k].reading.time <= run.result.contact_time + tau + 1e-9) value = run.true_fz[k];
+      f.push_back(value);
+    }
+    response.push_back(f);
+  }
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    EXPECT_NEAR(response[0][i], response[1][i], 0.1 * std::abs(f_dz))
+        << "t_contact + " << after[i] << " s: 50 Hz " << response[0][i] << " IU, 10 Hz " << response[1][i] << " IU";
+  }
+  EXPECT_NEAR(response[0].back(), f_dz, 0.05 * std::abs(f_dz));
+  EXPECT_NEAR(response[1].back(), f_dz, 0.05 * std::abs(f_dz));
+}
+
 // Time of contact in a nominal run, to place injected faults in the follow phase.
 double NominalContactTime(const std::vector<Eigen::Vector3d>& path, const ControllerOptions& co) {
   FlatBoard board = Board();

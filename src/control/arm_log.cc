@@ -262,6 +262,8 @@ ArmLog ReadArmLog(const std::string& path) {
         IRONKIT_CHECK(run.control_period > 0, "control_period must be > 0");
         run.arm_model = ArmModelOptionsFromJson(Field(j, "arm_model"));
         run.controller = ControllerOptionsFromJson(Field(j, "controller"));
+        // Version 1 had K_f per control step; it is per second since version 2.
+        if (v == 1) run.controller.force_gain /= run.control_period;
         const json& p = Field(j, "path_robot");
         IRONKIT_CHECK(p.is_array(), "field 'path_robot' must be an array");
         for (const json& w : p) run.path_robot.push_back(Vector<3>(w, "path_robot"));

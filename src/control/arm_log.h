@@ -1,7 +1,8 @@
 // The arm log: what crossed the arm interface, one JSON object per line (JSONL), so a run can
 // be replayed against the controller (RecordedArm / ReplayIroning) and diffed in CI.
 //
-// Format (version 2). Every line is an object with "type":
+// Format (version 2; version 1 had force_gain per control step: read as force_gain / control_period). Every line is
+// an object with "type":
 //   {"type": "run", "version": 2, "run": R, "iteration": I, "control_period": s,
 //    "arm_model": {ArmModelOptions}, "controller": {ControllerOptions},
 //    "path_robot": [[x, y, z], ...]}                      -- starts ironing run R

@@ -88,8 +88,8 @@ void ControllerOptions::Check() const {
                        contact_threshold(2), "< 0 IU (pressing reads negative f_z)");
   IRONKIT_CHECK_OPTION(tangential_speed > 0 && tangential_speed <= 0.2,
                        "ControllerOptions.tangential_speed", tangential_speed, "in (0, 0.2] m/s");
-  IRONKIT_CHECK_OPTION(force_gain >= 0 && force_gain < 1e-3, "ControllerOptions.force_gain",
-                       force_gain, "in [0, 1e-3) (m/s)/IU");
+  IRONKIT_CHECK_OPTION(force_gain >= 0 && force_gain < 0.05, "ControllerOptions.force_gain",
+                       force_gain, "in [0, 0.05) (m/s)/(IU s)");
   IRONKIT_CHECK_OPTION(max_vertical_speed > 0, "ControllerOptions.max_vertical_speed",
                        max_vertical_speed, "> 0 m/s");
   IRONKIT_CHECK_OPTION(orientation_gain >= 0, "ControllerOptions.orientation_gain",
@@ -440,7 +440,7 @@ ArmCommand IroningController::Step(const ArmReading& reading) {
       const double heading = std::atan2(target.y() - p.y(), target.x() - p.x());
       if (reading.has_wrench) {
         const double e = options_.contact_threshold(2) - tared(2);  // f_dz - f_z
-        c_z_ += options_.force_gain * e;
+        c_z_ += options_.force_gain * e * dt_;
         c_z_ = std::clamp(c_z_, -options_.max_vertical_speed, options_.max_vertical_speed);
         AccumulateForce(-e, t);
       }

@@ -5,7 +5,8 @@
 // first path waypoint with the iron perpendicular to the board: tcp z-axis = robot +z), tare
 // (average the F/T reading while still), vertical descent until the tared reading passes
 // f_d, path following with the control vector
-//   c_x = c_t cos(atan2(w_y - y, w_x - x)),  c_y = c_t sin(...),  c_z(k) = c_z(k-1) + K_f (f_dz - f_z)
+//   c_x = c_t cos(atan2(w_y - y, w_x - x)),  c_y = c_t sin(...),
+//   c_z(k) = c_z(k-1) + K_f (f_dz - f_z) dt  (K_f per second, dt the control period)
 // toward the current waypoint w = w(i), then ascent.
 // How c becomes a joint command (both of the paper's options):
 //   kVelocity: x_dot_d = (c_x, c_y, c_z) m/s (plus an orientation-holding angular velocity);
@@ -80,10 +81,12 @@ struct ControllerOptions {
   // under the sensor a vertical press makes almost no torque, so kAll would never fire.
   enum class ContactRule { kAny, kAll } contact_rule = ContactRule::kAny;
   double tangential_speed = 0.02;  // m/s, c_t (authors: 1.5 mm/s .. 30 mm/s)
-  // K_f, (m/s) per IU per step: c_z integrates the force error. With the mock's contact
-  // damping this gives a well-damped loop (see controller.cc); the authors tried 0.05 .. 0.1
-  // in their units.
-  double force_gain = 1.5e-5;
+  // K_f, (m/s) per IU per second: c_z integrates the force error over time,
+  //   c_z(k) = c_z(k-1) + K_f (f_dz - f_z) dt,
+  // so the loop gain does not depend on the control period (50 Hz mock, the authors' 10 Hz,
+  // a recorded log). With the mock's contact damping this gives a well-damped loop (see
+  // controller.cc); the authors tried 0.05 .. 0.1 per step in their units.
+  double force_gain = 7.5e-4;  // = the former 1.5e-5 (m/s)/IU per 20 ms step
   double max_vertical_speed = 0.02;  // m/s, |c_z| bound (the authors' integrator was unclamped)
   double orientation_gain = 2.0;     // 1/s, velocity strategy: holds the iron perpendicular
   double waypoint_tolerance = 0.003;  // m; below the 5 mm path pixel spacing so none is skipped
@@ -193,6 +196,9 @@ IroningResult RunIroning(Arm& arm, const ArmModel& model, const std::vector<Eige
 // Replays recorded steps: the controller is driven with the recorded readings and each of its
 // commands must match the recorded one (same mode, every joint within tolerance rad or
 // rad/s); the controller must also finish exactly when the record ends.
+// Default command tolerance of a replay (rad or rad/s): logs store doubles exactly, so a replay
+// of the same controller matches to rounding; the CLI uses the same value.
+constexpr double kReplayTolerance = 1e-9;
 struct ReplayResult {
   bool ok = true;
   int mismatch_step = -1;   // step number of the first mismatch
@@ -203,6 +209,6 @@ struct ReplayResult {
 ReplayResult ReplayIroning(const std::vector<StepRecord>& records, const ArmModel& model,
                            const std::vector<Eigen::Vector3d>& path_robot,
                            const ControllerOptions& options, double control_period,
-                           double tolerance = 1e-9);
+                           double tolerance = kReplayTolerance);
 
 }  // namespace ironkit::control
