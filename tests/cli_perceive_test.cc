@@ -1,49 +1,21 @@
 // End-to-end runs of the ironkit binary: exit codes, one-line errors, outputs.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_run.h"
 #include "io/scan_io.h"
 #include "test_scenes.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct RunResult {
-  int exit_code = -1;
-  bool signaled = false;
-  std::string output;  // stdout + stderr
-};
-
-RunResult RunIronkit(const std::string& args) {
-  RunResult r;
-  const std::string cmd = std::string(IRONKIT_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.signaled = WIFSIGNALED(status);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("ironkit_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+using ironkit::testing::RunIronkit;
+using ironkit::testing::RunResult;
+using Cli = ironkit::testing::TempDirTest;
 
 TEST_F(Cli, HelpListsSubcommands) {
   const RunResult r = RunIronkit("--help");
