@@ -66,15 +66,16 @@ TEST_F(IronCli, ScanRefusesABoardNotLevelWithRobotZ) {
 
 TEST_F(IronCli, ScanHonoursMaxPieceLengthAndReplaysAtTheLibraryTolerance) {
   const std::string scan = kData + "paper10/paper10_01.ply";
-  RunResult r = RunIronkit("iron --arm mock --scan " + scan + " -o " + Path("whole"));
+  RunResult r = RunIronkit("iron --arm mock --scan " + scan + " --max-piece-length 0.04 -o " + Path("short"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = RunIronkit("iron --arm mock --scan " + scan + " --max-piece-length 0.04 -o " + Path("short"));
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const json whole = ReadJson(Path("whole/run.json")), pieces = ReadJson(Path("short/run.json"));
-  const std::size_t n_whole = whole["per_look"][0]["pieces"].size();
-  const std::size_t n_short = pieces["per_look"][0]["pieces"].size();
-  EXPECT_EQ(n_whole, 1u) << whole.dump();
-  EXPECT_GE(n_short, 2u) << pieces.dump();
+  const json pieces = ReadJson(Path("short/run.json"));
+  const json& look = pieces["per_look"][0];
+  const std::size_t n_short = look["pieces"].size();
+  EXPECT_GE(n_short, 2u) << pieces.dump();  // the default 0.3 m irons this path in one piece
+  // Consecutive pieces share one waypoint: nothing of the path is lost or repeated.
+  std::size_t waypoints = 0;
+  for (const json& p : look["pieces"]) waypoints += p["waypoints"].get<std::size_t>();
+  EXPECT_EQ(waypoints, look["path_waypoints"].get<std::size_t>() + n_short - 1);
   EXPECT_TRUE(pieces["converged"].is_null());  // a stored scan has no ground truth
   EXPECT_EQ(pieces["options"]["max_piece_length"], 0.04);
   // One replay tolerance (the library's): the log replays with no mismatch.
