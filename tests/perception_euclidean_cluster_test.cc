@@ -2,8 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <iterator>
-#include <algorithm>
+#include <filesystem>
 #include <iterator>
 #include <numeric>
 
@@ -57,8 +56,9 @@ TEST(LargestEuclideanCluster, MatchesPclOnNoisySurfacesAndSparseClouds) {
 }
 
 TEST(LargestEuclideanCluster, MatchesPclOnARealSensorCloud) {
-  const Scan scan =
-      ReadScan(std::string(IRONKIT_SHARED_DIR) + "/data/real/table_scene_mug_stereo_textured.pcd");
+  const std::string path = std::string(IRONKIT_SHARED_DIR) + "/data/real/table_scene_mug_stereo_textured.pcd";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent (a clone without ../shared)";
+  const Scan scan = ReadScan(path);
   std::vector<std::uint32_t> subset;
   for (std::uint32_t i = 0; i < scan.points.size(); i += 2) subset.push_back(i);
   for (double tol : {0.005, 0.01}) {
