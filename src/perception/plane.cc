@@ -1,5 +1,6 @@
 #include "perception/plane.h"
 
+#include <pcl/filters/extract_indices.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -7,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/check.h"
 #include "perception/board_outline.h"
@@ -61,6 +63,34 @@ void ConfigureRansac(pcl::SacModel model, const PlaneOptions& options,
   seg->setMaxIterations(options.max_iterations);
 }
 
+
+// One RANSAC extraction on `remaining`: the unit plane, or nothing when fewer than
+// min_inliers support it (or the fit is degenerate).
+std::optional<Eigen::Vector4d> SegmentNextPlane(pcl::SACSegmentation<pcl::PointXYZ>& seg,
+                                                const pcl::PointCloud<pcl::PointXYZ>::Ptr& remaining, int min_inliers,
+                                                pcl::PointIndices* inliers) {
+  pcl::ModelCoefficients coeffs;
+  seg.setInputCloud(remaining);
+  seg.segment(*inliers, coeffs);
+  if (inliers->indices.size() < static_cast<std::size_t>(min_inliers) || coeffs.values.size() != 4) return std::nullopt;
+  Eigen::Vector4d plane(coeffs.values[0], coeffs.values[1], coeffs.values[2], coeffs.values[3]);
+  const double norm = plane.head<3>().norm();
+  if (!(norm > 1e-9)) return std::nullopt;
+  return Eigen::Vector4d(plane / norm);
+}
+
+// The cloud without the given indices (the next extraction's input).
+pcl::PointCloud<pcl::PointXYZ>::Ptr Without(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud,
+                                            const pcl::PointIndices& indices) {
+  pcl::ExtractIndices<pcl::PointXYZ> extract;
+  extract.setInputCloud(cloud);
+  extract.setIndices(pcl::make_shared<pcl::PointIndices>(indices));
+  extract.setNegative(true);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr rest(new pcl::PointCloud<pcl::PointXYZ>);
+  extract.filter(*rest);
+  return rest;
+}
+
 }  // namespace
 
 std::vector<ExtractedPlane> ExtractPlanes(const std::vector<Vec3f>& points, const PlaneOptions& options,
@@ -78,29 +108,15 @@ std::vector<ExtractedPlane> ExtractPlanes(const std::vector<Vec3f>& points, cons
   ConfigureRansac(pcl::SACMODEL_PLANE, options, &seg);
   std::vector<ExtractedPlane> planes;
   for (int iter = 0; iter < options.max_planes && remaining->size() > std::max<std::size_t>(stop_below, 3); ++iter) {
-    pcl::ModelCoefficients coeffs;
     pcl::PointIndices inliers;
-    seg.setInputCloud(remaining);
-    seg.segment(inliers, coeffs);
-    if (inliers.indices.size() < static_cast<std::size_t>(min_inliers) || coeffs.values.size() != 4) break;
-    Eigen::Vector4d plane(coeffs.values[0], coeffs.values[1], coeffs.values[2], coeffs.values[3]);
-    const double norm = plane.head<3>().norm();
-    if (!(norm > 1e-9)) break;
-    plane /= norm;
+    const auto plane = SegmentNextPlane(seg, remaining, min_inliers, &inliers);
+    if (!plane) break;
     ExtractedPlane found;
-    found.normal = plane.head<3>();
-    found.offset = plane[3];
-    std::vector<char> is_inlier(remaining->size(), 0);
-    for (int i : inliers.indices) {
-      is_inlier[i] = 1;
-      found.inliers.push_back((*remaining)[i].getVector3fMap());
-    }
+    found.normal = plane->head<3>();
+    found.offset = (*plane)[3];
+    for (int i : inliers.indices) found.inliers.push_back((*remaining)[i].getVector3fMap());
     planes.push_back(std::move(found));
-    pcl::PointCloud<pcl::PointXYZ>::Ptr next(new pcl::PointCloud<pcl::PointXYZ>);
-    next->reserve(remaining->size() - inliers.indices.size());
-    for (std::size_t i = 0; i < remaining->size(); ++i)
-      if (!is_inlier[i]) next->push_back((*remaining)[i]);
-    remaining = next;
+    remaining = Without(remaining, inliers);
   }
   return planes;
 }
@@ -130,15 +146,10 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
   const Eigen::Vector3d axis_u = up.unitOrthogonal(), axis_v = up.cross(axis_u);
   pcl::PointCloud<pcl::PointXYZ>::Ptr remaining = work;
   for (int iter = 0; iter < options.max_planes && remaining->size() > std::max<std::size_t>(stop_below, 3); ++iter) {
-    pcl::ModelCoefficients coeffs;
     pcl::PointIndices inliers;
-    seg.setInputCloud(remaining);
-    seg.segment(inliers, coeffs);
-    if (inliers.indices.size() < static_cast<std::size_t>(min_inliers_work) || coeffs.values.size() != 4) break;
-    Eigen::Vector4d plane(coeffs.values[0], coeffs.values[1], coeffs.values[2], coeffs.values[3]);
-    const double norm = plane.head<3>().norm();
-    if (norm < 1e-9) break;
-    plane /= norm;
+    const auto segmented = SegmentNextPlane(seg, remaining, min_inliers_work, &inliers);
+    if (!segmented) break;
+    Eigen::Vector4d plane = *segmented;
     if (plane.head<3>().dot(up) < 0) plane = -plane;
     if (plane.head<3>().dot(up) >= options.min_up_alignment) {
       candidates.push_back(plane);
@@ -157,14 +168,7 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
       const Outline outline = MakeOutline(xy, outline_options);
       board_shaped.push_back(outline.area_m2 >= options.min_board_area && outline.short_side >= options.min_board_width);
     }
-    // Remove this plane's inliers and look for the next one.
-    pcl::PointCloud<pcl::PointXYZ>::Ptr next(new pcl::PointCloud<pcl::PointXYZ>);
-    std::vector<char> is_inlier(remaining->size(), 0);
-    for (int i : inliers.indices) is_inlier[i] = 1;
-    next->reserve(remaining->size() - inliers.indices.size());
-    for (std::size_t i = 0; i < remaining->size(); ++i)
-      if (!is_inlier[i]) next->push_back((*remaining)[i]);
-    remaining = next;
+    remaining = Without(remaining, inliers);  // look for the next one
   }
   result.candidates = static_cast<int>(candidates.size());
   if (candidates.empty()) return result;
