@@ -3,8 +3,8 @@
 file(GLOB EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(ironkit_eval ${EVAL_SOURCES})
 target_include_directories(ironkit_eval PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ironkit_eval PUBLIC ironkit_io ironkit_perception ${OpenCV_LIBS}
-  PRIVATE ironkit_warnings nlohmann_json::nlohmann_json)
+target_link_libraries(ironkit_eval PUBLIC ironkit_io ironkit_perception ${OpenCV_LIBS} nlohmann_json::nlohmann_json
+  PRIVATE ironkit_warnings)
 target_include_directories(ironkit_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # CI accuracy check: `ironkit eval datasets/paper10` (the README's main command, tuning split

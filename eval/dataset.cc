@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/check.h"
+#include "io/depth_frame.h"
 #include "io/image_io.h"
 #include "perception/grid.h"
 #include "perception/options_json.h"
@@ -27,7 +28,17 @@ std::string Lower(std::string s) {
 
 bool IsScanFile(const fs::path& p) {
   const std::string ext = Lower(p.extension().string());
-  return ext == ".ply" || ext == ".pcd";
+  return ext == ".ply" || ext == ".pcd" || IsDepthFrameFile(p.string());
+}
+
+// dataset.json "intrinsics" (a file relative to the dataset folder, or "default") and
+// "depth_scale", for depth frames.
+void ReadFrameKeys(const json& j, const fs::path& root, DepthFrameOptions& frame) {
+  if (j.contains("intrinsics")) {
+    const std::string k = j["intrinsics"].get<std::string>();
+    frame.intrinsics = k == "default" || fs::path(k).is_absolute() ? k : (root / k).string();
+  }
+  if (j.contains("depth_scale")) frame.depth_scale = j["depth_scale"].get<double>();
 }
 
 Eigen::Vector3d ParseUp(const json& j, const std::string& file) {
@@ -49,6 +60,8 @@ Eigen::Vector3d ParseUp(const json& j, const std::string& file) {
                             j.dump());
 }
 
+}  // namespace
+
 json ReadJsonFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a directory, not a JSON file");
@@ -61,8 +74,6 @@ json ReadJsonFile(const std::string& path) {
   }
 }
 
-}  // namespace
-
 Dataset ReadDataset(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw FileError(path, "no such file or folder");
@@ -72,21 +83,22 @@ Dataset ReadDataset(const std::string& path) {
     for (const auto& entry : fs::directory_iterator(path, ec)) {
       if (entry.is_regular_file() && IsScanFile(entry.path())) {
         DatasetScan s;
-        s.name = entry.path().stem().string();
+        s.name = ScanName(entry.path().string());
         s.path = entry.path().string();
         ds.scans.push_back(s);
       }
     }
     if (ec) throw FileError(path, "cannot list folder: " + ec.message());
   } else {
-    if (!IsScanFile(path)) throw FileError(path, "not a folder and not a .ply/.pcd scan");
+    if (!IsScanFile(path) && !IsDepthFramePath(path))
+      throw FileError(path, "not a folder and not a .ply/.pcd scan or a depth frame (.depth.png, .intrinsics.json)");
     ds.root = fs::path(path).parent_path().string();
     DatasetScan s;
-    s.name = fs::path(path).stem().string();
+    s.name = ScanName(path);
     s.path = path;
     ds.scans.push_back(s);
   }
-  if (ds.scans.empty()) throw FileError(path, "no *.ply or *.pcd scans in this folder");
+  if (ds.scans.empty()) throw FileError(path, "no *.ply, *.pcd or *.depth.png scans in this folder");
   std::sort(ds.scans.begin(), ds.scans.end(),
             [](const DatasetScan& a, const DatasetScan& b) { return a.path < b.path; });
   ds.name = fs::path(ds.root.empty() ? "." : ds.root).lexically_normal().filename().string();
@@ -103,6 +115,9 @@ Dataset ReadDataset(const std::string& path) {
     if (j.contains("robot_from_scan"))
       ds.robot_from_scan = IsometryFromJson(j["robot_from_scan"]);
     if (j.contains("label_field")) ds.label_field = j["label_field"].get<std::string>();
+    const fs::path root(ds.root.empty() ? "." : ds.root);
+    ReadFrameKeys(j, root, ds.frame);
+    for (DatasetScan& s : ds.scans) s.frame = ds.frame;
     if (j.contains("scans")) {
       const json& scans = j["scans"];
       auto match = [&](const std::string& key, const json& meta) {
@@ -115,6 +130,7 @@ Dataset ReadDataset(const std::string& path) {
           else if (meta.contains("up_axis")) s.up = ParseUp(meta["up_axis"], manifest);
           if (meta.contains("robot_from_scan"))
             s.robot_from_scan = IsometryFromJson(meta["robot_from_scan"]);
+          ReadFrameKeys(meta, root, s.frame);
         }
       };
       if (scans.is_array()) {
@@ -207,8 +223,10 @@ ImageGrid ReadGridJson(const std::string& path) {
   }
 }
 
-Labels FromMask(const Scan& scan, const std::string& png, const std::string& grid_json,
-                const LabelOptions& options) {
+}  // namespace
+
+Labels LabelsFromMask(const Scan& scan, const std::string& png, const std::string& grid_json,
+                      const LabelOptions& options) {
   Labels labels;
   labels.source = "png:" + fs::path(png).filename().string();
   ImageGrid grid;
@@ -242,8 +260,6 @@ Labels FromMask(const Scan& scan, const std::string& png, const std::string& gri
   return labels;
 }
 
-}  // namespace
-
 Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions& options) {
   options.Check();
   const fs::path dir = fs::path(entry.path).parent_path();
@@ -273,7 +289,7 @@ Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions
     labels.status = LabelStatus::kOk;
     return labels;
   }
-  if (fs::exists(png, ec)) return FromMask(scan, png, grid, options);
+  if (fs::exists(png, ec)) return LabelsFromMask(scan, png, grid, options);
   if (const std::vector<double>* prop = scan.property(options.field)) {
     labels.source = "property:" + options.field;
     if (prop->size() != scan.input_vertex_count) {

@@ -5,12 +5,14 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/scan.h"
+#include "io/depth_frame.h"
 
 namespace ironkit::eval {
 
@@ -21,6 +23,8 @@ struct DatasetScan {
   // This scan's frames: its entry's "up_axis"/"up" and "robot_from_scan", else the dataset's.
   std::optional<Eigen::Vector3d> up;
   std::optional<Eigen::Isometry3d> robot_from_scan;
+  // How a depth frame is read: its entry's "intrinsics"/"depth_scale", else the dataset's.
+  DepthFrameOptions frame;
 };
 
 struct Dataset {
@@ -32,9 +36,11 @@ struct Dataset {
   std::optional<Eigen::Vector3d> up;  // scan-frame up axis (dataset.json "up" / "up_axis")
   std::optional<Eigen::Isometry3d> robot_from_scan;  // dataset.json "robot_from_scan"
   std::optional<std::string> label_field;            // dataset.json "label_field"
+  DepthFrameOptions frame;  // dataset.json "intrinsics" (file or "default"), "depth_scale"
 };
 
-// A folder of scans, or one scan file. dataset.json keys read: "up" or "up_axis" ([x,y,z] or
+// A folder of scans (*.ply, *.pcd, depth frames NAME.depth.png/.tif), or one scan file (also
+// a frame's .png/.tif/.intrinsics.json). dataset.json keys read: "intrinsics", "depth_scale", "up" or "up_axis" ([x,y,z] or
 // "+z", "-y", ...), "robot_from_scan" (4x4 row-major, nested or flat), "label_field",
 // "scans" (array of objects with "file" or "name", or an object keyed by file name/stem;
 // an entry's own "up_axis"/"robot_from_scan" override the dataset's for that scan).
@@ -69,6 +75,16 @@ struct Labels {
 // Order: NAME.labels.txt, then NAME.labels.png (+ NAME.result.json), then the vertex
 // property `options.field`. Never throws for a bad label file: that is a status.
 Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions& options);
+
+// A PNG mask over the top-view grid recorded in grid_json (a result.json, or any JSON with a
+// "grid" object): the vertices projecting into a nonzero pixel within the height window.
+// Never throws for a bad file: a wrong-size mask is kWrongLength, a missing/malformed one
+// kUnreadable, with a one-line message naming the file.
+Labels LabelsFromMask(const Scan& scan, const std::string& png, const std::string& grid_json,
+                      const LabelOptions& options);
+
+// A JSON file. @throws FileError naming the file: cannot open, malformed.
+nlohmann::json ReadJsonFile(const std::string& path);
 
 // Sidecar text: one integer per input vertex (whitespace separated, '#' comments allowed).
 // @throws FileError when unreadable or not integers.

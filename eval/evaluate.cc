@@ -74,7 +74,7 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
   out.entry = entry;
   Scan scan;
   try {
-    scan = ReadScan(entry.path);
+    scan = ReadScan(entry.path, entry.frame);
   } catch (const std::exception& e) {
     out.status = "unreadable";
     out.message = e.what();

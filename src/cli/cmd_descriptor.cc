@@ -13,6 +13,7 @@
 #include "cli/cli_common.h"
 #include "cli/commands.h"
 #include "cli/perceive_output.h"
+#include "cli/scan_input.h"
 #include "core/check.h"
 #include "core/log.h"
 #include "core/threads.h"
@@ -54,7 +55,9 @@ int RunDescriptor(int argc, char** argv) {
   NormalOptions normal_options;
   WildOptions wild_options;
   RsdOptions rsd_options;
-  app.add_option("SCAN", scan_path, "input scan (.ply, .pcd)")->required();
+  DepthFrameOptions frame;
+  app.add_option("SCAN", scan_path, "input scan (.ply, .pcd, depth frame NAME.depth.png)")->required();
+  AddFrameOptions(app, frame);
   app.add_option("--descriptor", descriptor, "wild (default), curvature, rsd_min, rsd_max")
       ->check(CLI::IsMember({"wild", "curvature", "rsd_min", "rsd_max"}));
   app.add_option("--out", out_path, "output FILE.f32")->required();
@@ -90,7 +93,7 @@ int RunDescriptor(int argc, char** argv) {
   wild_options.Check();
 
   Timer timer;
-  const Scan scan = ReadScan(scan_path);
+  const Scan scan = ReadScanInput(scan_path, frame);
   log::Progress("[descriptor] load " + std::to_string(timer.Seconds()) + " s, " +
                 std::to_string(scan.size()) + " points");
   timer.Reset();

@@ -17,6 +17,7 @@
 #include "cli/cli_common.h"
 #include "cli/commands.h"
 #include "cli/perceive_output.h"
+#include "cli/scan_input.h"
 #include "core/check.h"
 #include "core/log.h"
 #include "core/threads.h"
@@ -421,7 +422,9 @@ int RunEval(int argc, char** argv) {
   int jobs = 1, threads = 0;
   double sweep_step = 0.05;
   SlurmOptions slurm_options;
+  DepthFrameOptions frame;
   app.add_option("DATASET", datasets, "dataset folders (or single scans)");
+  AddFrameOptions(app, frame);
   app.add_option("-o,--output", outdir, "output folder (one subfolder per dataset when several)");
   app.add_option("--descriptors", descriptors_arg,
                  "comma-separated detectors, or 'all' (registered: " + Join(RegisteredDetectors()) +
@@ -563,7 +566,13 @@ int RunEval(int argc, char** argv) {
   }
 
   std::vector<eval::Dataset> sets;
-  for (const std::string& path : datasets) sets.push_back(eval::ReadDataset(path));
+  for (const std::string& path : datasets) {
+    sets.push_back(eval::ReadDataset(path));
+    for (eval::DatasetScan& s : sets.back().scans) {  // the command line's frame options win
+      if (!frame.intrinsics.empty()) s.frame.intrinsics = frame.intrinsics;
+      if (frame.depth_scale > 0) s.frame.depth_scale = frame.depth_scale;
+    }
+  }
   auto out_of = [&](const eval::Dataset& set) {
     return sets.size() == 1 ? outdir : (fs::path(outdir) / set.name).string();
   };

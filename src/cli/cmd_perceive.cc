@@ -7,6 +7,7 @@
 #include "cli/cli_common.h"
 #include "cli/commands.h"
 #include "cli/perceive_output.h"
+#include "cli/scan_input.h"
 #include "core/check.h"
 #include "core/log.h"
 #include "core/threads.h"
@@ -38,7 +39,9 @@ int RunPerceive(int argc, char** argv) {
   int threads = 0;
   bool quiet = false, progress = false, print_options = false;
   std::string figures;
-  app.add_option("SCAN", scan_path, "input scan (.ply ascii/binary, .pcd)")->required();
+  DepthFrameOptions frame;
+  app.add_option("SCAN", scan_path, "input scan (.ply ascii/binary, .pcd, depth frame NAME.depth.png)")->required();
+  AddFrameOptions(app, frame);
   app.add_option("-o,--output", outdir, "output directory (result.json, garment.ply, images, path.csv)")->required();
   app.add_option("--detector", detector, "wrinkle detector (default height; wild = the paper's method): " + [] {
     std::string s;
@@ -68,12 +71,13 @@ int RunPerceive(int argc, char** argv) {
     return 0;
   }
   Timer load_timer;
-  const Scan scan = ReadScan(scan_path);
+  const Scan scan = ReadScanInput(scan_path, frame);
+  SignUpTowardSensor(scan_path, scan, options);
   log::Progress("[perceive] load " + std::to_string(load_timer.Seconds()) + " s (" + std::to_string(scan.size()) +
                 " points, " + std::to_string(scan.dropped_nonfinite) + " non-finite dropped)");
   const PerceptionResult result = RunPerception(scan, options);
   for (const std::string& w : result.warnings) log::Warning("[perceive] " + scan_path + ": " + w);
-  WritePerceptionOutputs(outdir, scan, result, options);
+  WritePerceptionOutputs(outdir, scan, result, options, FrameJson(scan_path, scan, frame));
   if (app.count("--figures")) {
 #ifdef IRONKIT_HAVE_RENDER
     std::vector<std::string> names;

@@ -9,6 +9,7 @@
 #include "cli/cli_common.h"
 #include "cli/commands.h"
 #include "cli/perceive_output.h"
+#include "cli/scan_input.h"
 #include "core/check.h"
 #include "core/log.h"
 #include "core/threads.h"
@@ -124,7 +125,9 @@ int RunRender(int argc, char** argv) {
   double point_size = 0.0;
   int threads = 0;
   bool quiet = false, progress = false;
+  DepthFrameOptions frame;
   app.add_option("INPUT", input, "scan file, perceive output directory, or chart JSON")->required();
+  AddFrameOptions(app, frame);
   app.add_option("--figure", figure,
                  "scene, plane, garment, wild3d, wild2d, labels, wrinkleness, bars")
       ->required();
@@ -180,13 +183,15 @@ int RunRender(int argc, char** argv) {
         throw FileError(result_file, e.what());
       }
       if (threads > 0) perception.threads = threads;
+      if (frame.intrinsics.empty()) frame = FrameFromResultJson(j, result_file);
     } else {
       if (UpComesFromDataset(up, config, settings)) {
         up = UpArgumentFrom(eval::ReadDataset(scan_path).scans.front(), "render");
       }
       perception = LoadPerceptionOptions(detector, config, settings, "", up, threads);
     }
-    const Scan scan = ReadScan(scan_path);
+    const Scan scan = ReadScanInput(scan_path, frame);
+    SignUpTowardSensor(scan_path, scan, perception);
     log::Progress("[render] load " + std::to_string(timer.Seconds()) + " s (" + std::to_string(scan.size()) +
                   " points)");
     Timer perceive_timer;
@@ -196,7 +201,7 @@ int RunRender(int argc, char** argv) {
     std::vector<std::uint8_t> truth;
     if (figure == "labels") {
       eval::DatasetScan entry;
-      entry.name = fs::path(scan_path).stem().string();
+      entry.name = ScanName(scan_path);
       entry.path = scan_path;
       eval::LabelOptions label_options;
       label_options.field = label_field;

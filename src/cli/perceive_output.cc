@@ -23,7 +23,7 @@ namespace ironkit::cli {
 namespace fs = std::filesystem;
 
 void WritePerceptionOutputs(const std::string& outdir, const Scan& scan, const PerceptionResult& r,
-                            const PerceptionOptions& options) {
+                            const PerceptionOptions& options, const nlohmann::json& extra) {
   std::error_code ec;
   fs::create_directories(outdir, ec);
   if (ec) throw FileError(outdir, "cannot create output directory: " + ec.message());
@@ -31,7 +31,9 @@ void WritePerceptionOutputs(const std::string& outdir, const Scan& scan, const P
   {
     std::ofstream out(path("result.json"));
     if (!out) throw FileError(path("result.json"), "cannot open for writing");
-    out << ToJson(r, scan, options).dump(2) << "\n";
+    nlohmann::json j = ToJson(r, scan, options);
+    if (extra.is_object()) j.update(extra);
+    out << j.dump(2) << "\n";
   }
   if (!r.garment.empty()) {
     PlyMesh mesh;

@@ -1,6 +1,7 @@
 // Writes a perception result as the files of `ironkit perceive -o OUTDIR`.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/scan.h"
@@ -11,9 +12,10 @@
 namespace ironkit::cli {
 
 // result.json, garment.ply, <detector>.tif (wild.tif for WiLD), normalized.tif, mask.png,
-// inner_mask.png, wrinkles.png, skeleton.png, path.csv. @throws FileError.
+// inner_mask.png, wrinkles.png, skeleton.png, path.csv. The keys of `extra` (an object) are
+// added to result.json (e.g. "frame": how a depth frame was read). @throws FileError.
 void WritePerceptionOutputs(const std::string& outdir, const Scan& scan, const PerceptionResult& result,
-                            const PerceptionOptions& options);
+                            const PerceptionOptions& options, const nlohmann::json& extra = nlohmann::json::object());
 
 // Loads PerceptionOptions from --config / --set / --robot-from-scan flags (shared by the
 // subcommands that run the perception). @throws Error / FileError.

@@ -1,0 +1,73 @@
+#include "cli/scan_input.h"
+
+#include <filesystem>
+
+#include "core/check.h"
+#include "eval/dataset.h"
+#include "core/log.h"
+#include "io/scan_io.h"
+#include "perception/plane.h"
+
+namespace ironkit::cli {
+
+void AddFrameOptions(CLI::App& app, DepthFrameOptions& frame) {
+  app.add_option("--intrinsics", frame.intrinsics,
+                 "depth frames: intrinsics JSON (fx, fy, cx, cy, width, height, depth_scale), or 'default' "
+                 "(Kinect-like fx=fy=525, cx=319.5, cy=239.5 at 640x480, mm); default: NAME.intrinsics.json "
+                 "beside the frame, or dataset.json \"intrinsics\"");
+  app.add_option("--depth-scale", frame.depth_scale,
+                 "depth frames: metres per depth unit (default: the intrinsics' depth_scale, else 0.001)")
+      ->check(CLI::PositiveNumber);
+}
+
+Scan ReadScanInput(const std::string& path, const DepthFrameOptions& frame) {
+  if (!IsDepthFramePath(path) || !frame.intrinsics.empty()) return ReadScan(path, frame);
+  std::error_code ec;
+  const std::filesystem::path manifest = std::filesystem::path(path).parent_path() / "dataset.json";
+  if (!std::filesystem::exists(manifest, ec)) return ReadScan(path, frame);
+  DepthFrameOptions from_dataset = eval::ReadDataset(path).scans.front().frame;
+  if (frame.depth_scale > 0) from_dataset.depth_scale = frame.depth_scale;
+  return ReadScan(path, from_dataset);
+}
+
+void SignUpTowardSensor(const std::string& path, const Scan& scan, PerceptionOptions& options) {
+  if (!IsDepthFramePath(path) || !options.plane.estimate_up || scan.points.empty()) return;
+  Eigen::Vector3d up = EstimateUpAxis(scan.points, options.plane);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Vec3f& p : scan.points) mean += p.cast<double>();
+  mean /= static_cast<double>(scan.points.size());
+  if (up.dot(mean) > 0) up = -up;  // the sensor at the origin looks at the board from above
+  options.plane.up = up;
+  options.plane.estimate_up = false;
+  log::Info(path + ": up axis " + std::to_string(up.x()) + "," + std::to_string(up.y()) + "," +
+            std::to_string(up.z()) + " (largest plane, signed toward the sensor at the frame's origin)");
+}
+
+nlohmann::json FrameJson(const std::string& path, const Scan& scan, const DepthFrameOptions& frame) {
+  if (!IsDepthFramePath(path)) return nlohmann::json::object();
+  std::string intrinsics = frame.intrinsics;
+  if (intrinsics.empty()) intrinsics = ResolveFramePaths(path).intrinsics;
+  if (intrinsics != "default") intrinsics = std::filesystem::absolute(intrinsics).lexically_normal().string();
+  const FrameIntrinsics k = ReadFrameIntrinsics(intrinsics);
+  return {{"frame",
+           {{"intrinsics", intrinsics},
+            {"depth_scale", frame.depth_scale > 0 ? frame.depth_scale : k.depth_scale},
+            {"width", k.depth.width},
+            {"height", k.depth.height},
+            {"points", scan.size()}}}};
+}
+
+DepthFrameOptions FrameFromResultJson(const nlohmann::json& result, const std::string& file) {
+  DepthFrameOptions frame;
+  if (!result.is_object() || !result.contains("frame")) return frame;
+  try {
+    const nlohmann::json& f = result.at("frame");
+    frame.intrinsics = f.value("intrinsics", std::string());
+    frame.depth_scale = f.value("depth_scale", 0.0);
+  } catch (const nlohmann::json::exception& e) {
+    throw FileError(file, std::string("malformed \"frame\": ") + e.what());
+  }
+  return frame;
+}
+
+}  // namespace ironkit::cli
