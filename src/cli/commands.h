@@ -11,5 +11,7 @@ int RunRender(int argc, char** argv);
 int RunIron(int argc, char** argv);
 int RunBench(int argc, char** argv);
 int RunDescriptor(int argc, char** argv);
+int RunLabel(int argc, char** argv);
+int RunDataset(int argc, char** argv);
 
 }  // namespace ironkit::cli

@@ -26,6 +26,8 @@ const Command kCommands[] = {
     {"iron", ironkit::cli::RunIron, "force-controlled ironing against a mock or recorded arm"},
     {"bench", ironkit::cli::RunBench, "time normals + descriptors against the PCL way"},
     {"descriptor", ironkit::cli::RunDescriptor, "write a per-vertex descriptor as raw float32"},
+    {"label", ironkit::cli::RunLabel, "write a labelling page for a scan; import a saved mask"},
+    {"dataset", ironkit::cli::RunDataset, "check a dataset folder; write a dataset.json skeleton"},
 };
 
 void PrintUsage(std::FILE* out) {
