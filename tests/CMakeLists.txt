@@ -39,3 +39,20 @@ endif()
 # stopped by the script in a scratch folder); skipped (exit 77) without the binaries or root.
 add_test(NAME slurm_eval COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_eval_test.sh $<TARGET_FILE:ironkit>)
 set_tests_properties(slurm_eval PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
+
+# The labelling page in a real browser: Debian's headless chromium driven by puppeteer-core
+# (tests/browser, installed with `npm ci` by scripts/install-deps.sh). Skipped without chromium.
+add_test(NAME browser_label_page
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/browser/label_page_test.sh $<TARGET_FILE:ironkit>
+    ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/browser_label_page)
+set_tests_properties(browser_label_page PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The README walkthrough (frames -> label -> import -> check -> eval) on generated frames.
+if(TARGET ironkit_synth)
+  add_executable(write_frames tools/write_frames.cc)
+  target_link_libraries(write_frames PRIVATE ironkit_warnings ironkit_synth ironkit_io)
+  add_test(NAME walkthrough
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/walkthrough_test.sh $<TARGET_FILE:ironkit>
+      $<TARGET_FILE:write_frames> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/walkthrough)
+  set_tests_properties(walkthrough PROPERTIES TIMEOUT 600)
+endif()
