@@ -16,6 +16,7 @@
 #include "eval/dataset.h"
 #include "io/scan_io.h"
 #include "perception/plane.h"
+#include "perception/up_axis.h"
 
 namespace ironkit::cli {
 namespace {
@@ -153,23 +154,20 @@ int Init(const std::string& dir, std::vector<std::string> scans, const DepthFram
       throw FileError(scan.string(), "a depth frame without NAME.intrinsics.json: give --intrinsics FILE|default");
     const Scan s = ReadScan(scan.string(), read);
     PlaneOptions plane;
-    Eigen::Vector3d up = EstimateUpAxis(s.points, plane);
-    if (IsDepthFramePath(scan.string())) {  // the sensor at the origin sees the board's top
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const Vec3f& p : s.points) mean += p.cast<double>();
-      if (up.dot(mean) > 0) up = -up;
-    }
+    const UpAxisResult estimate = EstimateUpFromEvidence(s, plane);
+    const Eigen::Vector3d up = estimate.up;
     ups.push_back(up);
-    const bool z_up = std::abs(up.z()) >= plane.min_up_alignment && up.z() > 0;
+    const bool z_up = estimate.source == "z_up_prior";
     json entry = {{"file", scan.filename().string()},
                   {"up_axis", Rounded(up)},
                   {"sensor", z_up ? "z-up frame: up is +z (the sensor position is not used)"
                                   : "camera frame: the sensor at the origin looks down at the board; up points toward it"},
+                  {"up_evidence", estimate.source},
                   {"garment", ""},
                   {"wrinkles", nullptr}};
     entries.push_back(entry);
-    std::printf("%s: up axis guessed %s (%s)\n", scan.string().c_str(), Rounded(up).dump().c_str(),
-                z_up ? "z-up frame" : "camera frame, sensor side");
+    std::printf("%s: up axis guessed %s (%s, evidence: %s)\n", scan.string().c_str(), Rounded(up).dump().c_str(),
+                z_up ? "z-up frame" : "camera frame, sensor side", estimate.source.c_str());
   }
   // One dataset up axis when every scan agrees within 10 degrees; else per scan only.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -182,8 +180,8 @@ int Init(const std::string& dir, std::vector<std::string> scans, const DepthFram
     j["up_axis"] = Rounded(mean);
     for (json& e : entries) e.erase("up_axis");
   }
-  j["up_axis_source"] = "guessed by `ironkit dataset init` from each scan's largest plane (signed toward the sensor "
-                        "in camera frames, +z in z-up frames)";
+  j["up_axis_source"] = "guessed by `ironkit dataset init` (perception/up_axis.h: the planes' direction, signed by "
+                        "each scan's evidence, see up_evidence; the sensor side in camera frames)";
   if (!frame.intrinsics.empty()) {
     std::string k = frame.intrinsics;
     if (k != "default") {

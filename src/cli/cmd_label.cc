@@ -145,7 +145,6 @@ int RunLabel(int argc, char** argv) {
     if (UpComesFromDataset(up, config, settings)) up = UpArgumentFrom(eval::ReadDataset(scan_path).scans.front(), "label");
     PerceptionOptions options = LoadPerceptionOptions(detector, config, settings, "", up, threads);
     scan = ReadScanInput(scan_path, frame);
-    SignUpTowardSensor(scan_path, scan, options);
     const PerceptionResult result = RunPerception(scan, options);
     if (!quiet) std::printf("%s: %s\n", scan_path.c_str(), result.BriefReport().c_str());
     if (result.status == PerceptionStatus::kNoPlane || result.status == PerceptionStatus::kNoGarment) {

@@ -72,7 +72,6 @@ int RunPerceive(int argc, char** argv) {
   }
   Timer load_timer;
   const Scan scan = ReadScanInput(scan_path, frame);
-  SignUpTowardSensor(scan_path, scan, options);
   log::Progress("[perceive] load " + std::to_string(load_timer.Seconds()) + " s (" + std::to_string(scan.size()) +
                 " points, " + std::to_string(scan.dropped_nonfinite) + " non-finite dropped)");
   const PerceptionResult result = RunPerception(scan, options);

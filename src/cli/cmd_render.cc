@@ -191,7 +191,6 @@ int RunRender(int argc, char** argv) {
       perception = LoadPerceptionOptions(detector, config, settings, "", up, threads);
     }
     const Scan scan = ReadScanInput(scan_path, frame);
-    SignUpTowardSensor(scan_path, scan, perception);
     log::Progress("[render] load " + std::to_string(timer.Seconds()) + " s (" + std::to_string(scan.size()) +
                   " points)");
     Timer perceive_timer;

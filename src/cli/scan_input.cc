@@ -4,9 +4,7 @@
 
 #include "core/check.h"
 #include "eval/dataset.h"
-#include "core/log.h"
 #include "io/scan_io.h"
-#include "perception/plane.h"
 
 namespace ironkit::cli {
 
@@ -28,19 +26,6 @@ Scan ReadScanInput(const std::string& path, const DepthFrameOptions& frame) {
   DepthFrameOptions from_dataset = eval::ReadDataset(path).scans.front().frame;
   if (frame.depth_scale > 0) from_dataset.depth_scale = frame.depth_scale;
   return ReadScan(path, from_dataset);
-}
-
-void SignUpTowardSensor(const std::string& path, const Scan& scan, PerceptionOptions& options) {
-  if (!IsDepthFramePath(path) || !options.plane.estimate_up || scan.points.empty()) return;
-  Eigen::Vector3d up = EstimateUpAxis(scan.points, options.plane);
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const Vec3f& p : scan.points) mean += p.cast<double>();
-  mean /= static_cast<double>(scan.points.size());
-  if (up.dot(mean) > 0) up = -up;  // the sensor at the origin looks at the board from above
-  options.plane.up = up;
-  options.plane.estimate_up = false;
-  log::Info(path + ": up axis " + std::to_string(up.x()) + "," + std::to_string(up.y()) + "," +
-            std::to_string(up.z()) + " (largest plane, signed toward the sensor at the frame's origin)");
 }
 
 nlohmann::json FrameJson(const std::string& path, const Scan& scan, const DepthFrameOptions& frame) {

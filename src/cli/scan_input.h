@@ -8,7 +8,6 @@
 
 #include "core/scan.h"
 #include "io/depth_frame.h"
-#include "perception/perception_options.h"
 
 namespace ironkit::cli {
 
@@ -18,12 +17,6 @@ void AddFrameOptions(CLI::App& app, DepthFrameOptions& frame);
 // ReadScan with the frame options: the command line's, else (for a depth frame) the
 // "intrinsics"/"depth_scale" of the dataset.json beside it. @throws FileError.
 Scan ReadScanInput(const std::string& path, const DepthFrameOptions& frame);
-
-// A depth frame's sensor is at the origin of its frame and sees the top of the board: when the
-// up axis is to be estimated (options.plane.estimate_up), estimate it from the largest plane
-// and sign it toward the sensor (logged), so a camera looking straight down (normal along +-z)
-// is not taken for a z-up frame. Other scans: options unchanged.
-void SignUpTowardSensor(const std::string& path, const Scan& scan, PerceptionOptions& options);
 
 // For result.json: {"frame": {"intrinsics": FILE (absolute) or "default", "depth_scale": M or 0,
 // "width", "height"}} when `path` is a depth frame, else {}.
