@@ -98,7 +98,7 @@ Dataset ReadDataset(const std::string& path) {
     s.path = path;
     ds.scans.push_back(s);
   }
-  if (ds.scans.empty()) throw FileError(path, "no *.ply, *.pcd or *.depth.png scans in this folder");
+  if (ds.scans.empty()) throw FileError(path, "no *.ply or *.pcd scans (nor *.depth.png frames) in this folder");
   std::sort(ds.scans.begin(), ds.scans.end(),
             [](const DatasetScan& a, const DatasetScan& b) { return a.path < b.path; });
   ds.name = fs::path(ds.root.empty() ? "." : ds.root).lexically_normal().filename().string();
