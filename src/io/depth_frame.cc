@@ -211,8 +211,9 @@ Scan ReadDepthFrame(const std::string& path, const DepthFrameOptions& options) {
   int w = 0, h = 0;
   const std::vector<std::uint16_t> depth = ReadDepthImage(files.depth, w, h);
   if (w != k.depth.width || h != k.depth.height)
-    throw FileError(files.depth, "depth image is " + std::to_string(w) + "x" + std::to_string(h) + " but " + k.source +
-                                     " says " + std::to_string(k.depth.width) + "x" + std::to_string(k.depth.height));
+    throw FileError(files.depth, "depth image is " + std::to_string(w) + "x" + std::to_string(h) + " but " +
+                                     (k.source == "default" ? "the default intrinsics (--intrinsics default)" : k.source) +
+                                     " gives " + std::to_string(k.depth.width) + "x" + std::to_string(k.depth.height));
 
   Scan scan;
   scan.source = files.depth;
