@@ -1,9 +1,10 @@
 #include "perception/skeleton_path.h"
 
 #include <opencv2/imgproc.hpp>
-#include <opencv2/ximgproc.hpp>
 
 #include <queue>
+
+#include "perception/thinning.h"
 
 namespace ironkit {
 
@@ -73,7 +74,7 @@ SkeletonPath ComputeIroningPath(const cv::Mat& blob, const cv::Mat& inner_mask, 
   SkeletonPath out;
   out.skeleton = cv::Mat::zeros(blob.size(), CV_8U);
   if (cv::countNonZero(blob) == 0) return out;
-  cv::ximgproc::thinning(blob, out.skeleton, cv::ximgproc::THINNING_ZHANGSUEN);
+  out.skeleton = ThinZhangSuen(blob);
 
   // Distance of each pixel to the garment contour (boundary of the inner mask).
   cv::Mat padded, dist;
