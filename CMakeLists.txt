@@ -17,6 +17,10 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io search kdtree sample_consensus segmentation features filters surface)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc ximgproc)
+# The toolkit links core + imgproc only: ximgproc maps ~145 libraries (GDAL, codecs) and cost
+# 0.2 s at every start (issue 15); the thinning it gave is perception/thinning.h. Tests that
+# compare against OpenCV's thinning link opencv_ximgproc themselves.
+set(OpenCV_LIBS opencv_core opencv_imgproc)
 find_package(OpenImageIO REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -25,6 +29,18 @@ find_package(orocos_kdl REQUIRED)
 # Warnings for our code only (PCL/VTK headers are included as SYSTEM).
 add_library(ironkit_warnings INTERFACE)
 target_compile_options(ironkit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+# Modules: shared libraries opened with dlopen on first use (core/module_loader.h), so that
+# commands that need no image files or figures never map OpenImageIO, VTK or OSMesa.
+# Libraries linked into a module are built position-independent.
+set(IRONKIT_MODULE_OUTPUT_DIR ${CMAKE_BINARY_DIR}/modules)
+function(ironkit_add_module name)
+  add_library(${name} MODULE ${ARGN})
+  set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IRONKIT_MODULE_OUTPUT_DIR})
+  # -Bsymbolic: the module's own functions bind to themselves, never to a same-named
+  # forwarder of the process that opens it.
+  target_link_options(${name} PRIVATE LINKER:-Bsymbolic LINKER:--no-undefined)
+endfunction()
 
 # Layers (dependencies point one way):
 #   core -> io -> perception -> eval ; synth, control, render beside, never below.

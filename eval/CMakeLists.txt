@@ -2,6 +2,7 @@
 # Depends on io and perception only (never on render: figures come in as file paths).
 file(GLOB EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(ironkit_eval ${EVAL_SOURCES})
+set_target_properties(ironkit_eval PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(ironkit_eval PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ironkit_eval PUBLIC ironkit_io ironkit_perception ${OpenCV_LIBS} nlohmann_json::nlohmann_json
   PRIVATE ironkit_warnings)

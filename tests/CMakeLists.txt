@@ -20,7 +20,7 @@ endfunction()
 
 ironkit_module_tests(core ironkit_core)
 ironkit_module_tests(io ironkit_io)
-ironkit_module_tests(perception ironkit_perception ironkit_io)
+ironkit_module_tests(perception ironkit_perception ironkit_io opencv_ximgproc)
 ironkit_module_tests(cli ironkit_io nlohmann_json::nlohmann_json)
 if(TARGET ironkit_synth)
   ironkit_module_tests(synth ironkit_synth ironkit_io)

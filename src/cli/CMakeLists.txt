@@ -3,12 +3,15 @@ file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(ironkit ${CLI_SOURCES})
 target_link_libraries(ironkit PRIVATE ironkit_warnings ironkit_core ironkit_io ironkit_perception
   nlohmann_json::nlohmann_json CLI11::CLI11)
-foreach(lib ironkit_eval ironkit_synth ironkit_control ironkit_render)
+# --as-needed: no library the executable does not call into is mapped at start (issue 15).
+target_link_options(ironkit PRIVATE LINKER:--as-needed)
+# Figures through the render module, opened on first use (render/module_api.h).
+foreach(lib ironkit_eval ironkit_synth ironkit_control ironkit_render_client)
   if(TARGET ${lib})
     target_link_libraries(ironkit PRIVATE ${lib})
   endif()
 endforeach()
 # cmd_eval.cc renders per-scan report figures when the render module is built.
-if(TARGET ironkit_render)
+if(TARGET ironkit_render_client)
   target_compile_definitions(ironkit PRIVATE IRONKIT_HAVE_RENDER)
 endif()

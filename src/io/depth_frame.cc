@@ -1,7 +1,5 @@
 #include "io/depth_frame.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -86,23 +84,6 @@ Eigen::Matrix4d ReadMatrix4(const json& j, const std::string& file) {
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) m(r, c) = v[r * 4 + c];
   return m;
-}
-
-// A 16-bit unsigned one-channel image as row-major values. @throws FileError.
-std::vector<std::uint16_t> ReadDepthImage(const std::string& path, int& width, int& height) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw FileError(path, "cannot read depth image: " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.nchannels != 1 || spec.format != OIIO::TypeDesc::UINT16)
-    throw FileError(path, "depth image must be 16-bit unsigned with one channel, got " +
-                              std::to_string(spec.nchannels) + " channel(s) of " + spec.format.c_str());
-  width = spec.width;
-  height = spec.height;
-  std::vector<std::uint16_t> depth(static_cast<std::size_t>(width) * height);
-  if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::UINT16, depth.data()))
-    throw FileError(path, "cannot decode depth image: " + in->geterror());
-  in->close();
-  return depth;
 }
 
 }  // namespace
@@ -209,7 +190,7 @@ Scan ReadDepthFrame(const std::string& path, const DepthFrameOptions& options) {
     log::Warning(k.source + ": lens distortion is ignored (the depth is taken as an undistorted pinhole image)");
 
   int w = 0, h = 0;
-  const std::vector<std::uint16_t> depth = ReadDepthImage(files.depth, w, h);
+  const std::vector<std::uint16_t> depth = ReadImageU16(files.depth, w, h);
   if (w != k.depth.width || h != k.depth.height)
     throw FileError(files.depth, "depth image is " + std::to_string(w) + "x" + std::to_string(h) + " but " +
                                      (k.source == "default" ? "the default intrinsics (--intrinsics default)" : k.source) +

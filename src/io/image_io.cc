@@ -54,4 +54,21 @@ cv::Mat ReadImage(const std::string& path, bool color) {
   return bgr;
 }
 
+std::vector<std::uint16_t> ReadImageU16(const std::string& path, int& width, int& height) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw FileError(path, "cannot read depth image: " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.nchannels != 1 || spec.format != OIIO::TypeDesc::UINT16)
+    throw FileError(path, "depth image must be 16-bit unsigned with one channel, got " +
+                              std::to_string(spec.nchannels) + " channel(s) of " + spec.format.c_str());
+  width = spec.width;
+  height = spec.height;
+  std::vector<std::uint16_t> depth(static_cast<std::size_t>(width) * height);
+  if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::UINT16, depth.data()))
+    throw FileError(path, "cannot decode depth image: " + in->geterror());
+  in->close();
+  return depth;
+}
+
+
 }  // namespace ironkit

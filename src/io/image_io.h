@@ -3,7 +3,9 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace ironkit {
 
@@ -12,5 +14,8 @@ void WriteImage(const std::string& path, const cv::Mat& image);
 // Reads the first channel as CV_8UC1 (masks) or all as CV_8UC3 BGR when color = true.
 // @throws FileError
 cv::Mat ReadImage(const std::string& path, bool color = false);
+// A 16-bit unsigned one-channel image (depth frames) as row-major values.
+// @throws FileError (not 16-bit unsigned with one channel, unreadable).
+std::vector<std::uint16_t> ReadImageU16(const std::string& path, int& width, int& height);
 
 }  // namespace ironkit

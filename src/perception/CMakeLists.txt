@@ -5,6 +5,7 @@ set(BALL_KERNEL_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/normals_fast.cc
                         ${CMAKE_CURRENT_SOURCE_DIR}/wild_fast.cc)
 list(REMOVE_ITEM PERCEPTION_SOURCES ${BALL_KERNEL_SOURCES})
 add_library(ironkit_perception ${PERCEPTION_SOURCES})
+set_target_properties(ironkit_perception PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(BALL_KERNEL_LEVELS sse2)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")

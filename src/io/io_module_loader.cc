@@ -1,0 +1,52 @@
+// WriteImage / ReadImage / ReadImageU16 of ironkit_io: forward to the image module
+// (io_modules.h), opened on first use.
+#include "core/check.h"
+#include "io/image_io.h"
+#include "io/io_modules.h"
+
+namespace ironkit {
+
+namespace {
+
+template <typename Api>
+const Api& LoadApi(const char* module, const char* entry_symbol) {
+  using Entry = const Api* (*)();
+  void* handle = OpenModule(module);
+  const Api* api = reinterpret_cast<Entry>(ModuleSymbol(handle, module, entry_symbol))();
+  IRONKIT_CHECK(api->version == io_internal::kIoModuleVersion, "module lib", module, ".so has version ",
+                api->version, ", expected ", io_internal::kIoModuleVersion, " (rebuild)");
+  return *api;
+}
+
+const io_internal::ImageModuleApi& ImageModule() {
+  static const io_internal::ImageModuleApi& api =
+      LoadApi<io_internal::ImageModuleApi>("ironkit_image_module", "ironkit_image_module_api");
+  api.apply_core_state(CurrentCoreState());
+  return api;
+}
+
+// A module that cannot be loaded is an error about the file being read or written.
+template <typename Api>
+const Api& ModuleFor(const std::string& path, const Api& (*load)()) {
+  try {
+    return load();
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
+
+}  // namespace
+
+void WriteImage(const std::string& path, const cv::Mat& image) {
+  ModuleFor(path, &ImageModule).write_image(path, image);
+}
+
+cv::Mat ReadImage(const std::string& path, bool color) { return ModuleFor(path, &ImageModule).read_image(path, color); }
+
+std::vector<std::uint16_t> ReadImageU16(const std::string& path, int& width, int& height) {
+  return ModuleFor(path, &ImageModule).read_image_u16(path, width, height);
+}
+
+}  // namespace ironkit
