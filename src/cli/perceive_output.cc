@@ -23,7 +23,7 @@ namespace ironkit::cli {
 namespace fs = std::filesystem;
 
 void WritePerceptionOutputs(const std::string& outdir, const Scan& scan, const PerceptionResult& r,
-                            const PerceptionOptions& options, const nlohmann::json& extra) {
+                            const PerceptionOptions& options, const nlohmann::json& extra, bool images) {
   std::error_code ec;
   fs::create_directories(outdir, ec);
   if (ec) throw FileError(outdir, "cannot create output directory: " + ec.message());
@@ -53,12 +53,15 @@ void WritePerceptionOutputs(const std::string& outdir, const Scan& scan, const P
     WritePly(path("garment.ply"), mesh);
   }
   const std::string value_image = r.detector + ".tif";
-  if (!r.descriptor_image.empty()) WriteImage(path(value_image.c_str()), r.descriptor_image);
-  if (!r.normalized_image.empty()) WriteImage(path("normalized.tif"), r.normalized_image);
-  if (!r.mask.empty()) WriteImage(path("mask.png"), r.mask);
-  if (!r.inner_mask.empty()) WriteImage(path("inner_mask.png"), r.inner_mask);
-  if (!r.wrinkle_region.empty()) WriteImage(path("wrinkles.png"), r.wrinkle_region);
-  if (!r.skeleton.empty()) WriteImage(path("skeleton.png"), r.skeleton);
+  const auto write_image = [&](const std::string& name, const cv::Mat& image) {
+    if (images && !image.empty()) WriteImage(path(name.c_str()), image);
+  };
+  write_image(value_image, r.descriptor_image);
+  write_image("normalized.tif", r.normalized_image);
+  write_image("mask.png", r.mask);
+  write_image("inner_mask.png", r.inner_mask);
+  write_image("wrinkles.png", r.wrinkle_region);
+  write_image("skeleton.png", r.skeleton);
   std::ofstream csv(path("path.csv"));
   if (!csv) throw FileError(path("path.csv"), "cannot open for writing");
   csv << "index,col,row,board_x,board_y,board_z,scan_x,scan_y,scan_z";

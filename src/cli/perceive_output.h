@@ -13,9 +13,10 @@ namespace ironkit::cli {
 
 // result.json, garment.ply, <detector>.tif (wild.tif for WiLD), normalized.tif, mask.png,
 // inner_mask.png, wrinkles.png, skeleton.png, path.csv. The keys of `extra` (an object) are
-// added to result.json (e.g. "frame": how a depth frame was read). @throws FileError.
+// added to result.json (e.g. "frame": how a depth frame was read); images = false (perceive
+// --no-images) writes result.json, garment.ply and path.csv only. @throws FileError.
 void WritePerceptionOutputs(const std::string& outdir, const Scan& scan, const PerceptionResult& result,
-                            const PerceptionOptions& options, const nlohmann::json& extra = nlohmann::json::object());
+                            const PerceptionOptions& options, const nlohmann::json& extra, bool images);
 
 // Loads PerceptionOptions from --config / --set / --robot-from-scan flags (shared by the
 // subcommands that run the perception). @throws Error / FileError.
