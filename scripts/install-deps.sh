@@ -13,6 +13,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev
   slurm-wlm munge   # the slurm ctest: a throw-away one-node cluster (eval --slurm)
   chromium nodejs
+  pybind11-dev python3-dev python3-numpy python3-pytest   # import ironkit (src/python), pytest
 )
 # The browser test (tests/browser) drives chromium with puppeteer-core from npm. A node that
 # ships its own npm (as on the build machines) needs no Debian npm, which would conflict with it.

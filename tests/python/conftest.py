@@ -1,0 +1,11 @@
+# pytest set-up: import the ironkit module of this checkout's build (IRONKIT_BUILD_DIR,
+# default build/), not whichever one /usr/bin/python3's path points to.
+import os
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+BUILD = Path(os.environ.get("IRONKIT_BUILD_DIR", ROOT / "build"))
+if not BUILD.is_absolute():
+    BUILD = ROOT / BUILD
+sys.path.insert(0, str(BUILD / "python"))
