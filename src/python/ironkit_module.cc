@@ -199,10 +199,12 @@ py::dict Perceive(const py::object& input, const py::object& colors, const py::o
   }
   // The same option rules as `ironkit perceive`: the CLI's default detector, the up axis from
   // a dataset.json beside the scan file, else estimated.
-  if (cli::UpComesFromDataset(up, "", settings)) {
+  const bool up_from_dataset = cli::UpComesFromDataset(up, "", settings);
+  if (up_from_dataset) {
     up = from_file ? cli::UpArgumentFrom(eval::ReadDataset(path).scans.front(), "perceive") : "auto";
   }
   PerceptionOptions options = cli::LoadPerceptionOptions(detector, "", settings, "", up, threads);
+  if (up_from_dataset && from_file && !options.plane.estimate_up) options.plane.up_source = "dataset.json";
   if (!robot_from_scan.is_none()) {
     options.robot_from_scan = IsometryFromJson(nlohmann::json::parse(SettingValue(
         py::module_::import("numpy").attr("asarray")(robot_from_scan).attr("tolist")())));
