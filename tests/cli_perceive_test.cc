@@ -1,10 +1,13 @@
 // End-to-end runs of the ironkit binary: exit codes, one-line errors, outputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "cli_run.h"
 #include "io/scan_io.h"
@@ -16,6 +19,16 @@ namespace fs = std::filesystem;
 using ironkit::testing::RunIronkit;
 using ironkit::testing::RunResult;
 using Cli = ironkit::testing::TempDirTest;
+
+// One 15 mm ridge on a board (3 mm spacing, 0.5 mm noise).
+void WriteRidgeScan(const std::string& path) {
+  ironkit::testing::RidgeSpec ridge;
+  const ironkit::Scan scene = ironkit::testing::MakeBoardScene({ridge}, 0.003, 0.0005);
+  ironkit::PlyMesh mesh;
+  mesh.points = scene.points;
+  mesh.colors = scene.colors;
+  ironkit::WritePly(path, mesh);
+}
 
 TEST_F(Cli, HelpListsSubcommands) {
   const RunResult r = RunIronkit("--help");
@@ -49,12 +62,7 @@ TEST_F(Cli, BadInputsExitNonZeroWithOneLine) {
 }
 
 TEST_F(Cli, PerceiveWritesResultsOnASyntheticRidge) {
-  ironkit::testing::RidgeSpec ridge;
-  const ironkit::Scan scene = ironkit::testing::MakeBoardScene({ridge}, 0.003, 0.0005);
-  ironkit::PlyMesh mesh;
-  mesh.points = scene.points;
-  mesh.colors = scene.colors;
-  ironkit::WritePly(Path("ridge.ply"), mesh);
+  WriteRidgeScan(Path("ridge.ply"));
   const RunResult r = RunIronkit("perceive " + Path("ridge.ply") + " -o " + Path("out") + " --detector wild");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* f : {"result.json", "garment.ply", "wild.tif", "mask.png", "wrinkles.png", "skeleton.png", "path.csv"})
@@ -93,6 +101,80 @@ TEST_F(Cli, RealSensorCloudsGetAClearStatus) {
       }
     }
   }
+}
+
+// Many scans in one process (--from-list and SCAN...): one folder per scan (stems made unique),
+// the same result.json as a single-scan run, a bad scan is its own error line and the others
+// carry on, summary.json counts them, exit 1 when any failed. --no-images writes no image file.
+TEST_F(Cli, PerceiveManyScansInOneProcess) {
+  WriteRidgeScan(Path("ridge.ply"));
+  fs::create_directories(Path("again"));
+  fs::copy_file(Path("ridge.ply"), Path("again/ridge.ply"));
+  std::ofstream(Path("empty.ply")) << "";
+  std::ofstream(Path("list.txt")) << "# scans\n" << Path("ridge.ply") << "\n\n  " << Path("empty.ply") << "  \n"
+                                  << Path("again/ridge.ply") << "\n";
+  const std::string flags = " --detector wild --no-images";
+  const RunResult single = RunIronkit("perceive " + Path("ridge.ply") + " -o " + Path("one") + flags + " -q");
+  ASSERT_EQ(single.exit_code, 0) << single.output;
+  const RunResult batch = RunIronkit("perceive --from-list " + Path("list.txt") + " -o " + Path("many") + flags);
+  EXPECT_EQ(batch.exit_code, 1) << batch.output;
+  EXPECT_NE(batch.output.find("[2/3] " + Path("empty.ply")), std::string::npos) << batch.output;
+  EXPECT_NE(batch.output.find("[3/3] " + Path("again/ridge.ply")), std::string::npos) << batch.output;
+  const auto without_timings = [](const std::string& file) {
+    std::ifstream in(file);
+    nlohmann::json j = nlohmann::json::parse(in);
+    j.erase("timings_s");
+    j.erase("input");  // the scan's path
+    return j;
+  };
+  const nlohmann::json expected = without_timings(Path("one/result.json"));
+  EXPECT_EQ(expected["status"], "ok");
+  for (const char* dir : {"many/ridge", "many/ridge_2"}) {
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(Path(dir))) files.push_back(e.path().filename().string());
+    std::sort(files.begin(), files.end());
+    EXPECT_EQ(files, (std::vector<std::string>{"garment.ply", "path.csv", "result.json"})) << dir;
+    EXPECT_EQ(without_timings(Path(dir) + "/result.json"), expected) << dir;
+  }
+  EXPECT_FALSE(fs::exists(Path("many/empty")));
+  std::ifstream in(Path("many/summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  EXPECT_EQ(summary["counts"], (nlohmann::json{{"ok", 2}, {"error", 1}}));
+  ASSERT_EQ(summary["scans"].size(), 3u);
+  EXPECT_EQ(summary["scans"][1]["status"], "error");
+  EXPECT_NE(summary["scans"][1]["message"].get<std::string>().find("empty.ply"), std::string::npos);
+  EXPECT_EQ(summary["scans"][2]["output"], Path("many/ridge_2"));
+  // Positional scans: all good, exit 0.
+  EXPECT_EQ(RunIronkit("perceive " + Path("ridge.ply") + " " + Path("again/ridge.ply") + " -o " + Path("two") +
+                       flags + " -q").exit_code, 0);
+  EXPECT_TRUE(fs::exists(Path("two/ridge_2/result.json")));
+  const RunResult no_list = RunIronkit("perceive --from-list " + Path("nope.txt") + " -o " + Path("x"));
+  EXPECT_EQ(no_list.exit_code, 1);
+  EXPECT_NE(no_list.output.find("nope.txt"), std::string::npos) << no_list.output;
+}
+
+// Issue 15: commands that write no image and render nothing never map OpenImageIO, VTK or
+// OSMesa (opened from build/modules on first use); writing the images does map them.
+// LD_DEBUG=files makes the dynamic loader name every library it maps, dlopen()ed ones too.
+TEST_F(Cli, LeanCommandsMapNoImageOrRenderLibrary) {
+  WriteRidgeScan(Path("ridge.ply"));
+  const auto mapped = [&](const std::string& args) {
+    const RunResult r = RunIronkit(args, "LD_DEBUG=files");
+    EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.output.substr(0, 2000);
+    std::vector<std::string> heavy;
+    for (const char* lib : {"libOpenImageIO", "libvtk", "libOSMesa", "ironkit_image_module", "ironkit_render_module"})
+      if (r.output.find(lib) != std::string::npos) heavy.push_back(lib);
+    return heavy;
+  };
+  const std::vector<std::string> none;
+  EXPECT_EQ(mapped("--help"), none);
+  EXPECT_EQ(mapped("perceive --help"), none);
+  EXPECT_EQ(mapped("perceive " + Path("ridge.ply") + " -o " + Path("lean") + " --no-images -q"), none);
+  EXPECT_EQ(mapped("descriptor " + Path("ridge.ply") + " --out " + Path("d.f32")), none);
+  const std::vector<std::string> images = mapped("perceive " + Path("ridge.ply") + " -o " + Path("full") + " -q");
+  EXPECT_NE(std::find(images.begin(), images.end(), "libOpenImageIO"), images.end());
+  EXPECT_NE(std::find(images.begin(), images.end(), "ironkit_image_module"), images.end());
+  EXPECT_EQ(std::find(images.begin(), images.end(), "libvtk"), images.end());
 }
 
 // A coarse KinectFusion scan (5 mm voxel, ~4 mm vertex spacing): the paper's fixed 5 mm

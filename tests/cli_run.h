@@ -19,9 +19,10 @@ struct RunResult {
   std::string output;  // stdout + stderr
 };
 
-inline RunResult RunIronkit(const std::string& args) {
+// `env`: variable assignments for the run only, e.g. "LD_DEBUG=files".
+inline RunResult RunIronkit(const std::string& args, const std::string& env = "") {
   RunResult r;
-  const std::string cmd = std::string(IRONKIT_BINARY) + " " + args + " 2>&1";
+  const std::string cmd = (env.empty() ? "" : env + " ") + std::string(IRONKIT_BINARY) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf;
   while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
