@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cli/perceive_output.h"
+#include "cli/scan_input.h"
 #include "core/check.h"
 #include "eval/dataset.h"
 #include "eval/metrics.h"
@@ -113,7 +114,8 @@ py::dict ScanDict(const Scan& s) {
   return d;
 }
 
-py::dict ResultDict(const Scan& scan, const PerceptionResult& r, const PerceptionOptions& options) {
+py::dict ResultDict(const Scan& scan, const PerceptionResult& r, const PerceptionOptions& options,
+                    const nlohmann::json& extra) {
   py::dict d;
   d["status"] = std::string(ToString(r.status));
   d["message"] = r.message;
@@ -153,7 +155,9 @@ py::dict ResultDict(const Scan& scan, const PerceptionResult& r, const Perceptio
   py::dict timings;
   for (const auto& [stage, seconds] : r.timings_s) timings[py::str(stage)] = seconds;
   d["timings"] = timings;
-  d["result_json"] = FromJson(ToJson(r, scan, options));  // what `ironkit perceive` writes
+  nlohmann::json j = ToJson(r, scan, options);  // what `ironkit perceive` writes
+  j.update(extra);                              // "frame" for a depth frame, as the CLI's
+  d["result_json"] = FromJson(j);
   return d;
 }
 
@@ -189,7 +193,7 @@ py::dict Perceive(const py::object& input, const py::object& colors, const py::o
   Scan scan;
   if (from_file) {
     py::gil_scoped_release release;
-    scan = ReadScan(path);
+    scan = cli::ReadScanInput(path, DepthFrameOptions{});  // as `ironkit perceive` without --intrinsics
   } else {
     const auto a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(input);
     if (!a) throw Error("perceive: expected a scan path or an N x 3 array of points");
@@ -215,7 +219,8 @@ py::dict Perceive(const py::object& input, const py::object& colors, const py::o
     py::gil_scoped_release release;
     result = RunPerception(scan, options);
   }
-  return ResultDict(scan, result, options);
+  return ResultDict(scan, result, options,
+                    from_file ? cli::FrameJson(path, scan, DepthFrameOptions{}) : nlohmann::json::object());
 }
 
 std::vector<std::uint8_t> MaskFrom(const py::object& o, const char* what) {
@@ -250,12 +255,13 @@ PYBIND11_MODULE(ironkit, m) {
         ironkit::Scan scan;
         {
           py::gil_scoped_release release;
-          scan = ironkit::ReadScan(path);
+          scan = ironkit::cli::ReadScanInput(path, ironkit::DepthFrameOptions{});
         }
         return ScanDict(scan);
       },
       py::arg("path"),
-      "Reads a .ply / .pcd scan: dict with points (N x 3 float32, metres), colors (N x 3 uint8 or None), "
+      "Reads a .ply / .pcd scan or a depth frame (NAME.depth.png with NAME.intrinsics.json or the intrinsics of a "
+      "dataset.json beside it): dict with points (N x 3 float32, metres), colors (N x 3 uint8 or None), "
       "normals, input_index (file vertex of each point), input_vertex_count, dropped_nonfinite, properties "
       "(per input vertex, e.g. 'label'), faces.");
   m.def("perceive", &Perceive, py::arg("scan"), py::arg("colors") = py::none(), py::arg("options") = py::none(),

@@ -60,6 +60,23 @@ def test_perceive_gives_the_numbers_of_the_cli(tmp_path):
     assert r["timings"] and all(t >= 0 for t in r["timings"].values())
 
 
+def test_a_depth_frame_is_read_as_the_cli_reads_it(tmp_path):
+    # A simulated RGB-D frame (tests/tools/write_frames: NAME.depth.png, .color.png,
+    # .intrinsics.json); its PNGs are read through the image module, opened on first use.
+    writer = BUILD / "tests" / "write_frames"
+    if not writer.exists():
+        pytest.skip("write_frames (tests/tools) is not built")
+    subprocess.run([str(writer), str(tmp_path / "frames"), "paper10", "3", "1"], check=True, capture_output=True)
+    frames = sorted((tmp_path / "frames").glob("*.depth.png"))
+    assert len(frames) == 1
+    scan = ironkit.read_scan(str(frames[0]))
+    assert scan["points"].shape[0] > 1000 and scan["colors"] is not None
+    expected = cli_result(tmp_path, frames[0])
+    r = ironkit.perceive(str(frames[0]))
+    assert r["result_json"]["frame"] == expected["frame"]
+    assert without_timings(r["result_json"]) == without_timings(expected)
+
+
 def test_perceive_on_arrays_matches_the_file(tmp_path):
     from_file = ironkit.perceive(str(PAPER10_00))
     scan = ironkit.read_scan(str(PAPER10_00))
