@@ -9,8 +9,10 @@
 #include "core/check.h"
 #include "core/threads.h"
 #include "core/timer.h"
+#include "eval/policy.h"
 #include "io/scan_io.h"
 #include "perception/pipeline.h"
+#include "perception/presets.h"
 
 namespace ironkit::eval {
 
@@ -36,7 +38,7 @@ DescriptorEval ScoreResult(const Scan& scan, const PerceptionResult& result,
   bool has_descriptor_stage = false;
   double t = 0.0;
   for (const auto& [stage, s] : result.timings_s) {
-    if (stage == "normals" || stage == "descriptor") {
+    if (stage == "normals" || stage == "descriptor" || stage == "detector_region") {
       t += s;
       has_descriptor_stage = true;
     }
@@ -50,8 +52,10 @@ DescriptorEval ScoreResult(const Scan& scan, const PerceptionResult& result,
 PerceptionOptions OptionsFor(const std::string& descriptor, const Dataset& dataset,
                              const DatasetScan* entry, const EvalOptions& options) {
   auto base = options.perception_for.find(descriptor);
-  PerceptionOptions p = base != options.perception_for.end() ? base->second : options.perception;
-  p.detector = descriptor;
+  PerceptionOptions p = base != options.perception_for.end() ? base->second
+                        : descriptor == kPaperRun             ? PaperOptions(options.perception)
+                                                              : options.perception;
+  p.detector = DetectorOfRun(descriptor);
   const auto& up = entry ? entry->up : dataset.up;
   if (options.use_dataset_up && up) {
     p.plane.up = *up;
@@ -257,6 +261,11 @@ std::map<std::string, DescriptorSummary> Summarize(const std::vector<ScanEval>& 
     if (n_f1) s.mean_f1 = f1 / n_f1;
     if (n_dt) s.mean_descriptor_time_s = dt / n_dt;
     if (n_tt) s.mean_total_time_s = tt / n_tt;
+    s.precision_scans = n_precision;
+    s.recall_scans = n_recall;
+    s.f1_scans = n_f1;
+    s.time_scans = n_dt;
+    s.total_time_scans = n_tt;
     summary[name] = s;
   }
   return summary;
@@ -275,6 +284,9 @@ std::optional<double> SummaryValue(const std::map<std::string, DescriptorSummary
   if (field == "mean_total_time_s") return s.mean_total_time_s;
   if (field == "scans") return s.scans;
   if (field == "scored_scans") return s.scored_scans;
+  if (field == "precision_scans") return s.precision_scans;
+  if (field == "recall_scans") return s.recall_scans;
+  if (field == "f1_scans") return s.f1_scans;
   return std::nullopt;
 }
 

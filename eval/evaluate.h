@@ -26,7 +26,9 @@ struct DescriptorEval {
   std::string message;
   Scores scores;
   double wrinkleness = 0.0;
-  std::optional<double> descriptor_time_s;  // normals + descriptor stages (paper's "time")
+  // The detector's own work (paper's "time"): the "normals" (when it uses them),
+  // "descriptor" and "detector_region" (its own region stage, when it has one) stages.
+  std::optional<double> descriptor_time_s;
   std::optional<double> total_time_s;       // whole RunPerception
   ThresholdPair thresholds;                 // the region thresholds this run used
   std::size_t garment_points = 0;
@@ -55,11 +57,21 @@ struct ScanEval {
   bool evaluated = false;  // read and labelled, so the descriptors were run and scored
 };
 
+// Means over the evaluated scans, each with the count of scans behind it (printed beside
+// every mean in every report). JSI and F1 are defined whenever A u B is non-empty, so a
+// labelled scan with nothing detected counts with 0. Precision is undefined without a
+// detection (|A| = 0): its mean is over the scans with a detection (precision_scans), which
+// can be fewer; recall over the scans with labels.
 struct DescriptorSummary {
   std::optional<double> mean_jsi, mean_precision, mean_recall, mean_f1;
   std::optional<double> mean_descriptor_time_s, mean_total_time_s;
   int scans = 0;         // scans with labels on which the descriptor was run
-  int scored_scans = 0;  // of those, with a JSI (A or B non-empty): the mean's count
+  int scored_scans = 0;  // of those, with a JSI (A or B non-empty): the JSI mean's count
+  int precision_scans = 0;  // the count behind mean_precision (scans with |A| > 0)
+  int recall_scans = 0;     // behind mean_recall (|B| > 0)
+  int f1_scans = 0;         // behind mean_f1 (A u B non-empty; equals scored_scans)
+  int time_scans = 0;       // behind mean_descriptor_time_s
+  int total_time_scans = 0;  // behind mean_total_time_s
 };
 
 struct DatasetEval {

@@ -11,7 +11,8 @@ namespace ironkit::eval {
 namespace {
 const char* const kFields[] = {"mean_jsi",  "mean_precision",         "mean_recall",
                                "mean_f1",   "mean_descriptor_time_s", "mean_total_time_s",
-                               "scans",     "scored_scans"};
+                               "scans",     "scored_scans",           "precision_scans",
+                               "recall_scans", "f1_scans"};
 
 class Parser {
  public:

@@ -19,10 +19,8 @@ Scores ScoreMasks(const std::vector<std::uint8_t>& detected,
   if (s.union_size > 0) s.jsi = double(s.intersection) / double(s.union_size);
   if (s.detected > 0) s.precision = double(s.intersection) / double(s.detected);
   if (s.labelled > 0) s.recall = double(s.intersection) / double(s.labelled);
-  if (s.precision && s.recall) {
-    const double sum = *s.precision + *s.recall;
-    s.f1 = sum > 0 ? 2.0 * *s.precision * *s.recall / sum : 0.0;
-  }
+  if (s.detected + s.labelled > 0)
+    s.f1 = 2.0 * double(s.intersection) / double(s.detected + s.labelled);
   return s;
 }
 

@@ -19,9 +19,14 @@ struct Scores {
   std::size_t intersection = 0;  // |A n B|
   std::size_t union_size = 0;    // |A u B|
   std::optional<double> jsi;        // |A n B| / |A u B|; none when A and B are both empty
-  std::optional<double> precision;  // |A n B| / |A|; none when A is empty
+  // |A n B| / |A|; none when A is empty (nothing detected: no detection to be precise about).
+  // Policy: the mean precision averages the scans with a detection only, and every report
+  // prints that count beside it (DescriptorSummary::precision_scans).
+  std::optional<double> precision;
   std::optional<double> recall;     // |A n B| / |B|; none when B is empty
-  std::optional<double> f1;         // 2PR/(P+R); none when P or R is none, 0 when P+R = 0
+  // 2|A n B| / (|A| + |B|) (= 2PR/(P+R) where both exist); defined whenever A u B is
+  // non-empty, so a labelled scan with nothing detected scores F1 = 0 and stays in the mean.
+  std::optional<double> f1;
 };
 
 // Scores two per-input-vertex masks of equal length (nonzero = in the set).

@@ -11,6 +11,8 @@
 #include <thread>
 
 #include "core/check.h"
+#include "eval/paper_claims.h"
+#include "eval/policy.h"
 #include "perception/detectors.h"
 
 namespace ironkit::eval {
@@ -21,7 +23,7 @@ const PaperNumbers* PaperNumbersFor(const std::string& descriptor) {
   // Table I of the paper: mean JSI and mean time over the 10 experiments.
   static const PaperNumbers kWild{0.6443, 35.677};
   static const PaperNumbers kRsd{0.3810, 51.22};
-  if (descriptor == "wild") return &kWild;
+  if (descriptor == "wild" || descriptor == kPaperRun) return &kWild;
   if (descriptor == "rsd") return &kRsd;
   return nullptr;
 }
@@ -73,8 +75,13 @@ std::string CsvText(const std::string& s) {
   for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
   return out + "\"";
 }
+// A mean with the count of scans behind it: "57.45 (n=10)".
+std::string WithCount(const std::string& mean, int n) {
+  return mean + " (n=" + std::to_string(n) + ")";
+}
 std::string DisplayName(const std::string& d) {
   if (d == "wild") return "WiLD";
+  if (d == kPaperRun) return "WiLD, paper preset";
   if (d == "rsd") return "RSD";
   return d;
 }
@@ -131,36 +138,11 @@ std::string MetadataSummary(const std::string& metadata_json) {
 }
 
 std::string ClaimStatement(const DatasetEval& eval) {
-  auto w = eval.summary.find("wild"), r = eval.summary.find("rsd");
-  if (w == eval.summary.end() || r == eval.summary.end())
-    return "The paper's claim (WiLD's mean JSI over 25 % better than RSD's) was not tested: "
-           "run both descriptors (--descriptors wild,rsd).";
-  if (!w->second.mean_jsi || !r->second.mean_jsi)
-    return "The paper's claim could not be tested: a descriptor has no scored scan.";
-  const double a = *w->second.mean_jsi, b = *r->second.mean_jsi;
-  const double points = 100.0 * (a - b);
-  const bool absolute = points > 25.0;      // paper: 64.43 - 38.10 = 26.33 points
-  const bool relative = a > 1.25 * b;       // paper: 64.43 / 38.10 = 1.69
-  std::string verdict;
-  if (absolute && relative) verdict = "REPRODUCED";
-  else if (relative) verdict = "REPRODUCED only in the relative reading";
-  else verdict = "NOT REPRODUCED";
-  std::ostringstream os;
-  os << "The paper's claim (WiLD's mean JSI over 25 % better than RSD's; paper: 64.43 % vs "
-        "38.10 %, +26.33 points, ratio 1.69) was " << verdict << " on this dataset: WiLD "
-     << Pct(a) << " % vs RSD " << Pct(b) << " %, a difference of " << Fmt("%+.2f", points)
-     << " points" << (b > 0 ? ", ratio " + Fmt("%.2f", a / b) : std::string(", RSD at 0"))
-     << " (absolute reading, > +25 points: " << (absolute ? "yes" : "no")
-     << "; relative reading, ratio > 1.25: " << (relative ? "yes" : "no") << ").";
-  const auto& wt = w->second.mean_descriptor_time_s;
-  const auto& rt = r->second.mean_descriptor_time_s;
-  if (wt && rt && *rt > 0) {
-    os << " Speed claim (WiLD more than 40 % faster than RSD; paper 35.68 s vs 51.22 s): WiLD "
-       << Fmt("%.3f", *wt) << " s vs RSD " << Fmt("%.3f", *rt) << " s, "
-       << Fmt("%.0f", 100.0 * (1.0 - *wt / *rt)) << " % less time: "
-       << (*wt < 0.6 * *rt ? "reproduced" : "not reproduced") << ".";
-  }
-  return os.str();
+  std::string out;
+  for (const ClaimVerdict& v : CheckPaperClaims(eval.summary)) out += (out.empty() ? "" : " ") + v.text;
+  if (out.empty())
+    out = "The paper's claims (WiLD vs RSD) were not tested: run both (--descriptors wild,rsd).";
+  return out;
 }
 
 std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in) {
@@ -187,20 +169,29 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
       time.push_back(e && s.evaluated ? Num(e->descriptor_time_s) : "-");
     }
     const DescriptorSummary& sum = eval.summary.at(d);
-    jsi.push_back(Pct(sum.mean_jsi));
-    time.push_back(Num(sum.mean_descriptor_time_s));
+    jsi.push_back(WithCount(Pct(sum.mean_jsi), sum.scored_scans));
+    time.push_back(WithCount(Num(sum.mean_descriptor_time_s), sum.time_scans));
     t1.rows.push_back(jsi);
     t1.rows.push_back(time);
   }
   doc.push_back(TableBlock(t1));
   doc.push_back(Text("JSI = |A n B| / |A u B| over the scan's input vertices: A = vertices whose "
                      "top-view pixel is in the wrinkle region (all blobs), B = labelled vertices; "
-                     "n/a when both are empty (counted, left out of the mean). Time = normals + "
-                     "descriptor stages, as the paper's time, wall clock on the machine below "
+                     "n/a when both are empty (counted, left out of the mean). Time = the "
+                     "detector's own work (normals only for detectors that use them, the "
+                     "descriptor and, for a detector with its own region stage, that stage), "
+                     "as the paper's time, wall clock on the machine below "
                      "(" + std::to_string(in.jobs) + " scan(s) in flight, " +
                      std::to_string(in.threads_per_run) + " thread(s) each). A scan where the "
                      "perception found no plane, no garment or no wrinkle scores as \"nothing "
-                     "detected\" (JSI 0 when labelled) and stays in the mean."));
+                     "detected\" (JSI 0 when labelled) and stays in the mean. n = the scans "
+                     "behind each mean."));
+  if (eval.summary.count("wild") || eval.summary.count(kPaperRun))
+    doc.push_back(Text("WiLD = the paper's descriptor and thresholds inside ironkit's pipeline "
+                       "(with the fixes of the README's deviations table: relief gate, span floor, "
+                       "minimum blob area, overhang crop, colour-height segmentation, ...). "
+                       "\"WiLD, paper preset\" = exactly the paper's pipeline with the paper's "
+                       "parameters (--preset paper: every deviation at its paper value)."));
   Table legend;
   legend.header = {"#", "Scan", "Status", "Labelled vertices", "Label source", "Metadata"};
   for (std::size_t i = 0; i < eval.scans.size(); ++i) {
@@ -215,17 +206,25 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
   doc.push_back(Heading(2, "Summary: measured vs the paper"));
   Table sum;
   sum.header = {"Descriptor", "Mean JSI (%)", "Paper JSI (%)", "Mean time (s)", "Paper time (s)",
-                "Precision (%)", "Recall (%)", "F1 (%)", "Scored / scans"};
+                "Precision (%)", "Recall (%)", "F1 (%)", "Scans"};
   for (const std::string& d : eval.descriptors) {
     const DescriptorSummary& s = eval.summary.at(d);
     const PaperNumbers* p = PaperNumbersFor(d);
-    sum.rows.push_back({DisplayName(d), Pct(s.mean_jsi), p ? Pct(p->mean_jsi) : "-",
-                        Num(s.mean_descriptor_time_s),
-                        p ? Fmt("%.3f", p->mean_descriptor_time_s) : "-", Pct(s.mean_precision),
-                        Pct(s.mean_recall), Pct(s.mean_f1),
-                        std::to_string(s.scored_scans) + " / " + std::to_string(s.scans)});
+    sum.rows.push_back({DisplayName(d), WithCount(Pct(s.mean_jsi), s.scored_scans),
+                        p ? Pct(p->mean_jsi) : "-",
+                        WithCount(Num(s.mean_descriptor_time_s), s.time_scans),
+                        p ? Fmt("%.3f", p->mean_descriptor_time_s) : "-",
+                        WithCount(Pct(s.mean_precision), s.precision_scans),
+                        WithCount(Pct(s.mean_recall), s.recall_scans),
+                        WithCount(Pct(s.mean_f1), s.f1_scans), std::to_string(s.scans)});
   }
   doc.push_back(TableBlock(sum));
+  doc.push_back(Text(
+      "Each mean is over the n scans shown beside it. JSI and F1 = 2|A n B| / (|A| + |B|) are "
+      "defined whenever A u B is non-empty, so a labelled scan with nothing detected counts "
+      "with 0. Precision |A n B| / |A| is undefined when nothing was detected: its mean is over "
+      "the scans with a detection only (its n can be smaller; such a scan still counts in JSI, "
+      "recall and F1). Recall is over the scans with labels."));
   doc.push_back(Text(ClaimStatement(eval)));
   doc.push_back(Text("The paper's times were measured on an Intel Core i7-4790 @ 3.60GHz with "
                      "PCL 1.7 on real KinectFusion scans; times here are on " +
@@ -237,7 +236,7 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
   th.header = {"Descriptor", "Lower", "Upper", "Source", "Rule"};
   for (const std::string& d : eval.descriptors) {
     auto it = in.thresholds.find(d);
-    const DetectorInfo* info = FindDetector(d);
+    const DetectorInfo* info = IsKnownRun(d) ? FindDetector(DetectorOfRun(d)) : nullptr;
     const bool band = it != in.thresholds.end() && (!info || info->uses_thresholds);
     th.rows.push_back({DisplayName(d), band ? Fmt("%.2f", it->second.thresholds.lower) : "-",
                        band ? Fmt("%.2f", it->second.thresholds.upper) : "-",
@@ -250,8 +249,8 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
       "normalised min-max over the inner mask, and the wrinkle region is the set of inner-mask "
       "pixels with lower < v < upper, blobs below the minimum area removed (paper eq. 6). ";
   if (!in.tuning_split.empty()) {
-    tuning += "The thresholds of the baselines (every descriptor but WiLD, which keeps the "
-              "paper's 0.4 / 0.95) were chosen on the tuning split " + in.tuning_split + " (" +
+    tuning += "The thresholds of the baselines (every descriptor but WiLD and its paper preset, "
+              "which keep the paper's 0.4 / 0.95) were chosen on the tuning split " + in.tuning_split + " (" +
               std::to_string(in.tuning_scans) + " scans) as the pair with the highest mean "
               "JSI there, never on the evaluated scans";
     if (!in.sweep_csv.empty()) tuning += "; the whole sweep is in " + in.sweep_csv;
@@ -508,7 +507,12 @@ json ResultsJson(const DatasetEval& eval, const ReportInputs& in) {
                      {"mean_descriptor_time_s", OrNull(s.mean_descriptor_time_s)},
                      {"mean_total_time_s", OrNull(s.mean_total_time_s)},
                      {"scans", s.scans},
-                     {"scored_scans", s.scored_scans}};
+                     {"scored_scans", s.scored_scans},
+                     {"precision_scans", s.precision_scans},
+                     {"recall_scans", s.recall_scans},
+                     {"f1_scans", s.f1_scans},
+                     {"time_scans", s.time_scans},
+                     {"total_time_scans", s.total_time_scans}};
   }
   j["summary"] = summary;
   j["gates"] = in.gates;
@@ -610,6 +614,11 @@ std::map<std::string, DescriptorSummary> ReadSummary(const std::string& results_
       s.mean_total_time_s = opt(o, "mean_total_time_s");
       s.scans = o.value("scans", 0);
       s.scored_scans = o.value("scored_scans", 0);
+      s.precision_scans = o.value("precision_scans", 0);
+      s.recall_scans = o.value("recall_scans", 0);
+      s.f1_scans = o.value("f1_scans", 0);
+      s.time_scans = o.value("time_scans", 0);
+      s.total_time_scans = o.value("total_time_scans", 0);
       out[it.key()] = s;
     }
   } catch (const json::exception& e) {

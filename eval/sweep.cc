@@ -43,17 +43,16 @@ std::vector<Scores> SweepScan(const Scan& scan, const PerceptionResult& result,
     out.assign(grid.size(), s);
     return out;
   }
-  const double ps = result.grid.pixel_size;
-  // As ExtractWrinkleRegion converts the minimum blob area to pixels.
-  const int min_px =
-      std::max(1, ps > 0 ? static_cast<int>(std::ceil(region.min_blob_area_m2 / (ps * ps))) : 1);
   PerceptionResult view;  // only the fields DetectedInputMask reads
   view.garment = result.garment;
+  // The relief gate at the run's own noise-adapted level (RegionOptions::noise_factor).
+  RegionOptions run_region = region;
+  if (region.min_blob_relief > 0 && result.effective_min_blob_relief > 0)
+    run_region.min_blob_relief = result.effective_min_blob_relief;
   for (const ThresholdPair& t : grid) {
-    cv::Mat rgn = ThresholdRegion(result.normalized_image, result.inner_mask, t.lower, t.upper, min_px);
-    // The pipeline's shared no-wrinkle decision, as in RunPerception.
-    if (region.min_blob_relief > 0 && !result.relief_image.empty())
-      ApplyReliefGate(rgn, result.relief_image, region.min_blob_relief);
+    // The pipeline's own region stage (perception/region.h WrinkleRegion), relief gate included.
+    const cv::Mat rgn = WrinkleRegion(result.normalized_image, result.inner_mask, t.lower, t.upper,
+                                      result.relief_image, result.grid.pixel_size, run_region);
     const std::uint8_t* px = rgn.ptr<std::uint8_t>(0);  // continuous (freshly allocated)
     view.garment_wrinkle.assign(result.garment.size(), 0);
     for (std::size_t g = 0; g < result.garment.size(); ++g) {

@@ -23,7 +23,8 @@ site_dir=$(/usr/bin/python3 -c 'import site; print(site.getsitepackages()[0])')
 mkdir -p "$site_dir"
 echo "$(cd "$BUILD_DIR" && pwd)/python" > "$site_dir/ironkit.pth"
 if [ "$mode" = main ]; then
-  "$BUILD_DIR"/src/cli/ironkit eval datasets/paper10 --tune datasets/tune --descriptors all -j 2 -o reports/paper10
+  # The main command of datasets/README.md (one scan at a time, so times use every core).
+  "$BUILD_DIR"/src/cli/ironkit eval datasets/paper10 --tune datasets/tune --descriptors all -o reports/paper10
   echo "report: reports/paper10/report.html (and report.md, results.json, results.csv)"
 else
   export DISPLAY=

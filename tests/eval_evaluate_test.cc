@@ -124,8 +124,13 @@ TEST_F(EvalEndToEnd, ScoresEqualADirectComputationAndTheSweepReproducesThePipeli
   ASSERT_TRUE(d.scores.jsi);
   EXPECT_DOUBLE_EQ(*d.scores.jsi, double(inter) / double(uni));
   EXPECT_DOUBLE_EQ(d.wrinkleness, result.wrinkleness);
+  // The descriptor time is the sum of the detector's own stages of that same run (issue 12
+  // item 7: two runs' times were compared with a 0.5 s tolerance on millisecond values).
   ASSERT_TRUE(d.descriptor_time_s);
-  EXPECT_NEAR(*d.descriptor_time_s, result.Timing("normals") + result.Timing("descriptor"), 0.5);
+  const DescriptorEval same = ScoreResult(scan, result, labels.per_vertex);
+  ASSERT_TRUE(same.descriptor_time_s);
+  EXPECT_DOUBLE_EQ(*same.descriptor_time_s, result.Timing("normals") + result.Timing("descriptor"));
+  EXPECT_GT(*d.descriptor_time_s, 0.0);
 
   // Re-thresholding the normalised image at the pipeline's thresholds gives its own region.
   const std::vector<ThresholdPair> grid = {{p.region.lower_threshold, p.region.upper_threshold},
@@ -177,6 +182,16 @@ TEST_F(EvalEndToEnd, ReportFilesAndSchema) {
   text << md.rdbuf();
   EXPECT_NE(text.str().find("| WiLD | JSI (%) |"), std::string::npos) << text.str();
   EXPECT_NE(text.str().find("64.43"), std::string::npos);
+  // Issue 12 item 1: the count behind every mean, in every format.
+  for (const char* k : {"scored_scans", "precision_scans", "recall_scans", "f1_scans", "time_scans"})
+    EXPECT_TRUE(j["summary"]["wild"].contains(k)) << k;
+  EXPECT_EQ(summary.at("wild").f1_scans, result.summary.at("wild").f1_scans);
+  const std::string n = "(n=" + std::to_string(result.summary.at("wild").scored_scans) + ")";
+  EXPECT_NE(text.str().find(n), std::string::npos) << text.str();
+  std::ifstream html(out / "report.html");
+  std::stringstream html_text;
+  html_text << html.rdbuf();
+  EXPECT_NE(html_text.str().find(n), std::string::npos);
 }
 
 TEST_F(EvalEndToEnd, ReportShowsNoBandForADetectorWithItsOwnRegionStage) {

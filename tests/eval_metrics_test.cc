@@ -62,6 +62,45 @@ TEST(EvalMetrics, NothingDetectedScoresZero) {
   EXPECT_FALSE(s.precision.has_value());
   ASSERT_TRUE(s.recall.has_value());
   EXPECT_DOUBLE_EQ(*s.recall, 0.0);
+  // Issue 12 item 1: F1 = 2|A n B| / (|A| + |B|) is defined (0) with nothing detected.
+  ASSERT_TRUE(s.f1.has_value());
+  EXPECT_DOUBLE_EQ(*s.f1, 0.0);
+}
+
+TEST(EvalMetrics, F1IsTwiceTheIntersectionOverTheSizes) {
+  // A = {0, 1, 2}, B = {2, 3}: 2 * 1 / (3 + 2).
+  const Scores s = ScoreMasks({1, 1, 1, 0}, {0, 0, 1, 1});
+  ASSERT_TRUE(s.f1);
+  EXPECT_DOUBLE_EQ(*s.f1, 2.0 / 5.0);
+  // Detections but no labels: F1 0, recall undefined.
+  const Scores d = ScoreMasks({1, 0}, {0, 0});
+  ASSERT_TRUE(d.f1);
+  EXPECT_DOUBLE_EQ(*d.f1, 0.0);
+  EXPECT_FALSE(d.recall.has_value());
+}
+
+// The RSD case of issue 12: one labelled scan without any detection. F1's mean keeps it
+// (with 0) and says n=3; precision's mean is over the 2 scans with a detection and says so.
+TEST(EvalMetrics, SummaryKeepsAScanWithNoDetectionInTheF1MeanAndCountsEveryMean) {
+  std::vector<ScanEval> scans(3);
+  const std::vector<std::vector<std::uint8_t>> det = {{1, 1, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}};
+  const std::vector<std::vector<std::uint8_t>> lab = {{1, 0, 0, 0}, {0, 1, 0, 0}, {1, 0, 0, 0}};
+  for (int i = 0; i < 3; ++i) {
+    scans[i].evaluated = true;
+    scans[i].descriptors["rsd"].scores = ScoreMasks(det[i], lab[i]);
+    scans[i].descriptors["rsd"].descriptor_time_s = 1.0;
+  }
+  const DescriptorSummary s = Summarize(scans, {"rsd"}).at("rsd");
+  EXPECT_EQ(s.scans, 3);
+  EXPECT_EQ(s.scored_scans, 3);
+  EXPECT_EQ(s.f1_scans, 3);
+  EXPECT_EQ(s.precision_scans, 2);
+  EXPECT_EQ(s.recall_scans, 3);
+  EXPECT_EQ(s.time_scans, 3);
+  ASSERT_TRUE(s.mean_f1 && s.mean_precision && s.mean_jsi);
+  EXPECT_DOUBLE_EQ(*s.mean_f1, (2.0 / 3.0 + 0.0 + 1.0) / 3.0);
+  EXPECT_DOUBLE_EQ(*s.mean_precision, (0.5 + 1.0) / 2.0);
+  EXPECT_DOUBLE_EQ(*s.mean_jsi, (0.5 + 0.0 + 1.0) / 3.0);
 }
 
 TEST(EvalMetrics, PerfectDetectionIsOne) {

@@ -89,7 +89,7 @@ TEST(HeightDetector, FlatTiltedClothHasNoRegion) {
 }
 
 TEST(HeightDetector, BelowTheSeedHeightIsNotAWrinkle) {
-  const RidgeImage img = MakeRidgeImage(0.002, 0.008);  // 2 mm < seed 4 mm
+  const RidgeImage img = MakeRidgeImage(0.002, 0.008);  // 2 mm < seed 5 mm (the default seed_height)
   const cv::Mat relief = ReliefImage(img.height, img.mask, kPixel, HeightDetectorOptions());
   EXPECT_EQ(cv::countNonZero(HysteresisRegion(relief, img.mask, HeightDetectorOptions())), 0);
 }

@@ -7,6 +7,7 @@
 #include "core/check.h"
 #include "perception/detector_shape_index.h"
 #include "perception/detectors.h"
+#include "perception/options_json.h"
 
 namespace ironkit {
 namespace {
@@ -73,8 +74,21 @@ TEST(ShapeIndex, OptionsAndRegistry) {
   const DetectorInfo* d = FindDetector("shape_index");
   ASSERT_NE(d, nullptr);
   EXPECT_TRUE(static_cast<bool>(d->region));
-  EXPECT_NEAR(d->lower_threshold, 0.4375, 1e-12);  // SI -0.125
-  EXPECT_NEAR(d->upper_threshold, 0.8125, 1e-12);  // SI 0.625
+  // Li et al.'s band is the detector's literature value; the registry holds the band chosen
+  // on datasets/tune, with its provenance (issue 12 item 6).
+  EXPECT_NEAR(ShapeIndexDetector().lower_threshold, 0.4375, 1e-12);  // SI -0.125
+  EXPECT_NEAR(ShapeIndexDetector().upper_threshold, 0.8125, 1e-12);  // SI 0.625
+  EXPECT_EQ(d->tuned_split, "datasets/tune");
+}
+
+// Issue 12 item 11: the options are part of PerceptionOptions (--print-options, --set).
+TEST(ShapeIndex, OptionsArePrintedAndSettable) {
+  const nlohmann::json j = ToJson(PerceptionOptions{});
+  ASSERT_TRUE(j.contains("shape_index")) << j.dump();
+  EXPECT_DOUBLE_EQ(j["shape_index"]["sigma"].get<double>(), ShapeIndexOptions{}.sigma);
+  const PerceptionOptions o = ApplySetting("shape_index.min_curvedness=7.5", PerceptionOptions{});
+  EXPECT_DOUBLE_EQ(o.shape_index.min_curvedness, 7.5);
+  EXPECT_THROW(ApplySetting("shape_index.sigma=0", PerceptionOptions{}).Check(), Error);
 }
 
 }  // namespace

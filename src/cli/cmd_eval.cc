@@ -23,13 +23,16 @@
 #include "core/threads.h"
 #include "eval/dataset.h"
 #include "eval/evaluate.h"
+#include "eval/floors.h"
 #include "eval/gates.h"
+#include "eval/policy.h"
 #include "eval/report.h"
 #include "eval/results_log.h"
 #include "eval/sweep.h"
 #include "cli/eval_slurm.h"
 #include "perception/detectors.h"
 #include "perception/options_json.h"
+#include "perception/presets.h"
 #ifdef IRONKIT_HAVE_RENDER
 #include "render/figures.h"
 #endif
@@ -52,11 +55,6 @@ std::string Join(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
   return s;
-}
-
-bool SameFolder(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  return fs::equivalent(fs::path(a), fs::path(b), ec);
 }
 
 // "[#####.....] 5/10 name"
@@ -222,7 +220,7 @@ std::vector<std::string> WriteCharts(const std::string& out, const eval::Dataset
   const std::string fig_dir = (fs::path(out) / "figures").string();
   fs::create_directories(fig_dir, ec);
   render::BarChart jsi{"Table I: JSI per experiment", "experiment", "JSI (%)", {}, {}};
-  render::BarChart time{"Table I: descriptor time per experiment", "experiment", "normals + descriptor (s)", {}, {}};
+  render::BarChart time{"Table I: descriptor time per experiment", "experiment", "detector time (s)", {}, {}};
   for (std::size_t i = 0; i < result.scans.size(); ++i) {
     jsi.categories.push_back("#" + std::to_string(i + 1));
     time.categories.push_back("#" + std::to_string(i + 1));
@@ -258,7 +256,8 @@ std::vector<std::string> WriteCharts(const std::string& out, const eval::Dataset
 bool FinishReport(const std::string& out, const eval::DatasetEval& result, eval::ReportInputs& inputs,
                   const std::vector<eval::Gate>& gates,
                   const std::map<std::string, eval::DescriptorSummary>& reference_summary,
-                  const std::string& gate_prefix, bool charts, bool quiet) {
+                  const std::string& gate_prefix, bool charts, bool quiet,
+                  const std::optional<eval::Floors>& floors) {
   for (const eval::ScanEval& s : result.scans)
     if (!s.figures.empty()) inputs.figures.per_scan[s.entry.name] = s.figures;
 #ifdef IRONKIT_HAVE_RENDER
@@ -280,6 +279,18 @@ bool FinishReport(const std::string& out, const eval::DatasetEval& result, eval:
         std::fprintf(stderr, "ironkit eval: %s%s\n", gate_prefix.c_str(), o.message.c_str());
       }
     }
+    if (floors) {
+      const eval::FloorOutcome o = eval::CheckFloors(result, *floors);
+      for (const std::string& f : o.failures) {
+        inputs.gates.push_back(gate_prefix + f);
+        std::fprintf(stderr, "ironkit eval: %s%s\n", gate_prefix.c_str(), f.c_str());
+      }
+      inputs.gates.push_back(gate_prefix + o.message);
+      if (!o.passed) {
+        passed = false;
+        std::fprintf(stderr, "ironkit eval: %s%s\n", gate_prefix.c_str(), o.message.c_str());
+      }
+    }
   }
   eval::WriteReport(out, result, inputs);
   if (!quiet) {
@@ -287,9 +298,13 @@ bool FinishReport(const std::string& out, const eval::DatasetEval& result, eval:
                 result.interrupted ? " (interrupted: report of the finished scans)" : "");
     for (const std::string& d : result.descriptors) {
       const eval::DescriptorSummary& s = result.summary.at(d);
-      std::printf("  %-18s mean JSI %-9s (%d/%d scored)  mean descriptor time %s s\n", d.c_str(),
-                  Pct(s.mean_jsi).c_str(), s.scored_scans, s.scans,
-                  s.mean_descriptor_time_s ? std::to_string(*s.mean_descriptor_time_s).c_str() : "n/a");
+      std::printf("  %-18s mean JSI %-9s (n=%d of %d)  F1 %s (n=%d)  precision %s (n=%d)  "
+                  "recall %s (n=%d)  detector time %s s (n=%d)\n",
+                  d.c_str(), Pct(s.mean_jsi).c_str(), s.scored_scans, s.scans, Pct(s.mean_f1).c_str(),
+                  s.f1_scans, Pct(s.mean_precision).c_str(), s.precision_scans, Pct(s.mean_recall).c_str(),
+                  s.recall_scans,
+                  s.mean_descriptor_time_s ? std::to_string(*s.mean_descriptor_time_s).c_str() : "n/a",
+                  s.time_scans);
     }
     for (const eval::ScanEval& s : result.scans)
       if (s.status != "ok") std::printf("  %s: %s %s\n", s.entry.name.c_str(), s.status.c_str(), s.message.c_str());
@@ -321,7 +336,8 @@ std::vector<eval::Gate> ParseGates(const std::vector<std::string>& gates) {
 }
 
 // `ironkit eval --merge OUT`: one report from the shards' logs.
-int RunMerge(const std::string& outdir, std::vector<std::string> gates, std::string reference, bool quiet) {
+int RunMerge(const std::string& outdir, std::vector<std::string> gates, std::string reference, bool quiet,
+             const std::optional<eval::Floors>& floors) {
   std::vector<std::string> dirs;
   std::error_code ec;
   if (fs::is_directory(fs::path(outdir) / "shards", ec)) {
@@ -372,7 +388,7 @@ int RunMerge(const std::string& outdir, std::vector<std::string> gates, std::str
     }
     const std::string prefix = dirs.size() > 1 ? merged.eval.dataset.name + ": " : "";
     if (!FinishReport(dir, merged.eval, inputs, parsed, reference_summary, prefix,
-                      r.at("charts").get<bool>(), quiet))
+                      r.at("charts").get<bool>(), quiet, floors))
       all_passed = false;
   }
   return all_passed ? 0 : kExitGateFailed;
@@ -414,7 +430,7 @@ int RunEval(int argc, char** argv) {
       "as Slurm jobs. Exit: 0 ok, 1 error, 2 usage, 3 a --require gate failed, 130/143 stopped.",
       "ironkit eval"};
   std::vector<std::string> datasets, gates, settings, sbatch_args;
-  std::string outdir, descriptors_arg = "wild,rsd", config, label_field = "label", tune, reference,
+  std::string outdir, descriptors_arg = "wild,rsd", config, label_field = "label", tune, reference, floors_file,
                       up, figures_arg = "labels,wild2d", shard_arg, thresholds_file, merge_dir,
                       watch_dir;
   bool no_tune = false, quiet = false, progress = false, no_figures = false, resume = false,
@@ -428,7 +444,7 @@ int RunEval(int argc, char** argv) {
   app.add_option("-o,--output", outdir, "output folder (one subfolder per dataset when several)");
   app.add_option("--descriptors", descriptors_arg,
                  "comma-separated detectors, or 'all' (registered: " + Join(RegisteredDetectors()) +
-                     ")")
+                     "; 'paper' = WiLD with --preset paper, the paper's exact pipeline)")
       ->capture_default_str();
   app.add_option("--config", config, "perception options JSON (as `perceive --print-options`)");
   app.add_option("--set", settings, "override one option, e.g. --set normals.radius=0.03 (repeatable)");
@@ -439,7 +455,7 @@ int RunEval(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--tune", tune,
                  "tuning split for the baselines' thresholds (default: a sibling folder 'tune' of "
-                 "the first dataset, when it exists and differs from every evaluated dataset)");
+                 "the first dataset, when it exists; refused, exit 2, when it is an evaluated dataset)");
   app.add_flag("--no-tune", no_tune, "no tuning split: baselines use their registered thresholds");
   app.add_option("--sweep-step", sweep_step, "threshold grid step of the tuning sweep")
       ->capture_default_str()
@@ -448,6 +464,9 @@ int RunEval(int argc, char** argv) {
                  "accuracy gate, e.g. wild.mean_jsi>=0.60, wild.mean_jsi>=1.25*rsd.mean_jsi, "
                  "wild.mean_jsi>=ref.wild.mean_jsi-0.02 (repeatable; exit 3 when one fails)");
   app.add_option("--reference", reference, "results.json whose summary the 'ref.' gate terms read");
+  app.add_option("--floors", floors_file,
+                 "committed absolute JSI floors per descriptor and per scan (e.g. "
+                 "eval/floors/paper10.json); exit 3 when one is crossed or cannot be checked");
   app.add_option("-j,--jobs", jobs, "scans evaluated in parallel (memory grows with it)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -496,7 +515,8 @@ int RunEval(int argc, char** argv) {
       std::fprintf(stderr, "ironkit eval: --merge OUT takes no DATASET, --slurm, --shard, --resume or --tune-only\n");
       return 2;
     }
-    return RunMerge(merge_dir, gates, reference, quiet);
+    return RunMerge(merge_dir, gates, reference, quiet,
+                    floors_file.empty() ? std::nullopt : std::optional<eval::Floors>(eval::ReadFloors(floors_file)));
   }
   if (datasets.empty() || outdir.empty()) {
     std::fprintf(stderr, "ironkit eval: DATASET and -o OUTDIR are required (or --merge OUT)\n");
@@ -527,15 +547,15 @@ int RunEval(int argc, char** argv) {
 
   // Descriptors.
   std::vector<std::string> descriptors =
-      descriptors_arg == "all" ? RegisteredDetectors() : SplitList(descriptors_arg);
+      descriptors_arg == "all" ? eval::AllRuns() : SplitList(descriptors_arg);
   if (descriptors.empty()) {
     std::fprintf(stderr, "ironkit eval: --descriptors is empty\n");
     return 2;
   }
   for (const std::string& d : descriptors) {
-    if (!FindDetector(d)) {
+    if (!eval::IsKnownRun(d)) {
       std::fprintf(stderr, "ironkit eval: unknown descriptor '%s' (registered: %s)\n", d.c_str(),
-                   Join(RegisteredDetectors()).c_str());
+                   Join(eval::AllRuns()).c_str());
       return 2;
     }
   }
@@ -544,6 +564,8 @@ int RunEval(int argc, char** argv) {
   std::vector<eval::Gate> parsed_gates;
   std::map<std::string, eval::DescriptorSummary> reference_summary;
   if (!reference.empty()) reference_summary = eval::ReadSummary(reference);
+  std::optional<eval::Floors> floors;
+  if (!floors_file.empty()) floors = eval::ReadFloors(floors_file);
   for (const std::string& g : gates) {
     try {
       parsed_gates.push_back(eval::ParseGate(g));
@@ -563,6 +585,16 @@ int RunEval(int argc, char** argv) {
         return 2;
       }
     }
+  }
+
+  // Tuning split (policy in eval/policy.h: tuning on an evaluated dataset is refused).
+  {
+    const eval::TuningSplitChoice split = eval::ChooseTuningSplit({datasets, tune, no_tune});
+    if (!split.refusal.empty()) {
+      std::fprintf(stderr, "ironkit eval: %s\n", split.refusal.c_str());
+      return 2;
+    }
+    tune = split.split;
   }
 
   std::vector<eval::Dataset> sets;
@@ -591,33 +623,30 @@ int RunEval(int argc, char** argv) {
   options.jobs = jobs;
   // Without --up, a config or --set plane.up: the dataset's up where it has one, else auto.
   const std::string up_default = UpComesFromDataset(up, config, settings) ? "auto" : up;
-  for (const std::string& d : descriptors)
-    options.perception_for[d] = LoadPerceptionOptions(d, config, settings, "", up_default, threads);
+  for (const std::string& d : descriptors) {
+    if (d == eval::kPaperRun) {
+      // The paper's exact pipeline: the preset, then the user's --set (on top of --config).
+      std::vector<std::string> paper = PresetAssignments("paper");
+      paper.insert(paper.end(), settings.begin(), settings.end());
+      options.perception_for[d] = LoadPerceptionOptions("wild", config, paper, "", up_default, threads);
+    } else {
+      options.perception_for[d] = LoadPerceptionOptions(d, config, settings, "", up_default, threads);
+    }
+  }
   options.perception = options.perception_for.at(descriptors.front());
   if (!up.empty()) options.use_dataset_up = false;
   if (app.count("--label-field")) options.use_dataset_label_field = false;
 
-  // Tuning split.
-  if (!thresholds_file.empty()) no_tune = true;
-  if (!no_tune && tune.empty()) {
-    const fs::path sibling = fs::path(datasets.front()).lexically_normal().parent_path() / "tune";
-    std::error_code ec;
-    if (fs::is_directory(sibling, ec)) tune = sibling.string();
-  }
-  if (!tune.empty() && !no_tune) {
-    for (const std::string& d : datasets) {
-      if (SameFolder(d, tune)) {
-        if (tune == datasets.front() || !app.count("--tune")) {
-          tune.clear();  // the sibling rule never tunes on an evaluated dataset
-          break;
-        }
-        std::fprintf(stderr, "ironkit eval: the tuning split %s is also an evaluated dataset; "
-                             "thresholds must not come from the evaluated scans\n", tune.c_str());
-        return 2;
-      }
+  // Tuning split (policy in eval/policy.h: tuning on an evaluated dataset is refused, exit 2).
+  {
+    const eval::TuningSplitChoice split = eval::ChooseTuningSplit({datasets, tune, no_tune});
+    if (!split.refusal.empty()) {
+      std::fprintf(stderr, "ironkit eval: %s\n", split.refusal.c_str());
+      return 2;
     }
+    tune = split.split;
   }
-  if (no_tune) tune.clear();
+  if (!thresholds_file.empty()) no_tune = true, tune.clear();  // the file's split, checked below
 
   std::error_code ec;
   fs::create_directories(outdir, ec);
@@ -644,6 +673,13 @@ int RunEval(int argc, char** argv) {
       std::fprintf(stderr, "ironkit eval: %s was tuned on '%s', not on --tune %s\n", thresholds_file.c_str(),
                    file_split.c_str(), tune_arg.c_str());
       return 2;
+    }
+    if (!file_split.empty()) {  // thresholds tuned on an evaluated dataset are refused too
+      const eval::TuningSplitChoice split = eval::ChooseTuningSplit({datasets, file_split, false});
+      if (!split.refusal.empty()) {
+        std::fprintf(stderr, "ironkit eval: %s: %s\n", thresholds_file.c_str(), split.refusal.c_str());
+        return 2;
+      }
     }
     nlohmann::json mine = tuning_fingerprint, theirs = fp;
     mine.erase("tuning_split"), mine.erase("sweep_step"), theirs.erase("tuning_split"), theirs.erase("sweep_step");
@@ -682,11 +718,12 @@ int RunEval(int argc, char** argv) {
   if (!have_thresholds) {
     for (const std::string& d : descriptors) {
       const PerceptionOptions& p = options.perception_for.at(d);
-      const DetectorInfo* info = FindDetector(d);
+      const DetectorInfo* info = FindDetector(eval::DetectorOfRun(d));
       const bool changed = p.region.lower_threshold != info->lower_threshold ||
                            p.region.upper_threshold != info->upper_threshold;
       th.choices[d] = {{p.region.lower_threshold, p.region.upper_threshold},
-                       changed ? std::string("--config/--set") : info->thresholds_source};
+                       changed ? std::string("--config/--set")
+                               : info->thresholds_source + (d == eval::kPaperRun ? " (paper preset)" : "")};
     }
     th.tuning_split = tune;
   }
@@ -731,7 +768,7 @@ int RunEval(int argc, char** argv) {
       }
       rows[d] = eval::AggregateSweep(tune_options.sweep_grid, per_scan[d]);
       const std::optional<eval::SweepRow> best = eval::BestThresholds(rows[d]);
-      if (d == "wild") continue;  // the method under test keeps the paper's thresholds
+      if (eval::KeepsPaperThresholds(d)) continue;  // the method under test: the paper's
       if (!best) {
         log::Warning("tuning: no scored scan for " + d + "; it keeps its registered thresholds");
         continue;
@@ -927,7 +964,7 @@ int RunEval(int argc, char** argv) {
         inputs.notes.push_back("Resumed: " + std::to_string(finished.size()) + " scan(s) came from " +
                                log_path + " of an earlier run.");
       if (!FinishReport(out, result, inputs, parsed_gates, reference_summary,
-                        sets.size() > 1 ? set.name + ": " : std::string(), figures.charts, quiet))
+                        sets.size() > 1 ? set.name + ": " : std::string(), figures.charts, quiet, floors))
         all_passed = false;
     }
     if (ran.interrupted) {

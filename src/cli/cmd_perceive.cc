@@ -19,6 +19,7 @@
 #include "io/depth_frame.h"
 #include "io/scan_io.h"
 #include "perception/detectors.h"
+#include "perception/presets.h"
 #include "perception/options_json.h"
 #include "perception/pipeline.h"
 #ifdef IRONKIT_HAVE_RENDER
@@ -155,7 +156,8 @@ int RunPerceive(int argc, char** argv) {
       "Stages: board-plane RANSAC -> k-means garment segmentation -> Euclidean cleanup -> normals ->\n"
       "descriptor (WiLD) -> top-view projection -> closing -> thresholds -> Zhang-Suen skeleton -> path.\n"
       "Defaults are the paper's (III-B): RANSAC 0.02, normal radius 0.02, WiLD radius 0.03,\n"
-      "thresholds 0.4 < WiLD < 0.95, erosion element 11 (--detector wild). The default detector is\n"
+      "thresholds 0.4 < WiLD < 0.95, erosion element 11; --detector wild adds ironkit's fixes (README\n"
+      "deviations table), --preset paper is the paper's pipeline exactly. The default detector is\n"
       "'height' (relief above the flat cloth; better than WiLD on every split we measured, see README).\n"
       "Exit: 0 done (status ok or no_wrinkles), 1 error (bad input), 2 usage, 4 no board plane or no\n"
       "garment found (result.json is still written).\n"
@@ -164,7 +166,7 @@ int RunPerceive(int argc, char** argv) {
       "carry on; exit 1 when any scan failed, else 4 when any found no plane/garment, else 0.",
       "ironkit perceive"};
   std::vector<std::string> scan_paths;
-  std::string outdir, config, robot, up, detector, list_file;
+  std::string outdir, config, robot, up, detector, list_file, preset;
   std::vector<std::string> settings;
   int threads = 0;
   bool quiet = false, progress = false, print_options = false, no_images = false;
@@ -181,6 +183,9 @@ int RunPerceive(int argc, char** argv) {
     for (const auto& n : RegisteredDetectors()) s += (s.empty() ? "" : ", ") + n;
     return s;
   }());
+  app.add_option("--preset", preset,
+                 "paper: exactly the paper's pipeline with the paper's parameters (WiLD; every README "
+                 "deviation at its paper value; --config and --set still apply on top)");
   app.add_option("--config", config, "JSON file of options (as printed by --print-options)");
   app.add_option("--set", settings, "override one option, e.g. --set region.lower_threshold=0.3 (repeatable)");
   app.add_option("--robot-from-scan", robot, "4x4 robot_from_scan transform (JSON array or 16 numbers)");
@@ -206,6 +211,17 @@ int RunPerceive(int argc, char** argv) {
     return 2;
   }
   const bool batch = scan_paths.size() > 1 || !list_file.empty();
+  if (!preset.empty()) {
+    if (preset != "paper" || (!detector.empty() && detector != PresetDetector(preset))) {
+      std::fprintf(stderr, "ironkit perceive: --preset %s%s\n", preset.c_str(),
+                   preset != "paper" ? " is unknown (known: paper)" : " runs --detector wild only");
+      return 2;
+    }
+    detector = PresetDetector(preset);
+    std::vector<std::string> with_preset = PresetAssignments(preset);
+    with_preset.insert(with_preset.end(), settings.begin(), settings.end());
+    settings = with_preset;
+  }
   const bool up_from_dataset = UpComesFromDataset(up, config, settings);
   // The options of one scan: its dataset.json may give the up axis.
   const auto options_for = [&](const std::string& scan_path) {

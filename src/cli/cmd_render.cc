@@ -174,9 +174,19 @@ int RunRender(int argc, char** argv) {
       const std::string result_file = (fs::path(input) / "result.json").string();
       const json j = ReadJson(result_file);
       scan_path = Get<std::string>(j, "input", result_file, "");
+      // A relative input (result.json of an older run) is relative to where perceive ran:
+      // try the current folder, then the perceive folder and its parent.
+      if (!scan_path.empty() && fs::path(scan_path).is_relative() && !fs::exists(scan_path)) {
+        for (const fs::path& base : {fs::path(input), fs::path(input).parent_path()}) {
+          if (fs::exists(base / scan_path)) {
+            scan_path = (base / scan_path).string();
+            break;
+          }
+        }
+      }
       if (scan_path.empty() || !fs::exists(scan_path))
         throw FileError(result_file, "its input scan '" + scan_path + "' does not exist");
-      const std::string name = Get<std::string>(j, "detector", result_file, "wild");
+      const std::string name = Get<std::string>(j, "detector", result_file, kCommandLineDefaultDetector);
       try {
         perception = FromJson(j.contains("options") ? j["options"] : json::object(), DefaultOptionsFor(name));
       } catch (const Error& e) {

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "core/check.h"
@@ -138,8 +139,23 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
       throw FileError(config_file, e.what());
     }
   }
+  const auto axis = [](std::string a) -> std::optional<Eigen::Vector3d> {
+    // "+z", "-y", "x": the same axis names dataset.json accepts.
+    double sign = 1.0;
+    if (!a.empty() && (a[0] == '+' || a[0] == '-')) {
+      sign = a[0] == '-' ? -1.0 : 1.0;
+      a = a.substr(1);
+    }
+    if (a == "x" || a == "X") return sign * Eigen::Vector3d::UnitX();
+    if (a == "y" || a == "Y") return sign * Eigen::Vector3d::UnitY();
+    if (a == "z" || a == "Z") return sign * Eigen::Vector3d::UnitZ();
+    return std::nullopt;
+  };
   if (up == "auto") {
     options.plane.estimate_up = true;
+  } else if (const std::optional<Eigen::Vector3d> named = axis(up)) {
+    options.plane.up = *named;
+    options.plane.estimate_up = false;
   } else if (!up.empty()) {
     const Eigen::Vector3d v = ParseVector3(up, "--up");
     options.plane.up = v;
@@ -170,6 +186,8 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
   }
   if (threads > 0) options.threads = threads;
   options.Check();
+  const std::string warning = ThresholdsWarning(*FindDetector(options.detector), options.region);
+  if (!warning.empty()) log::Warning(warning);
   return options;
 }
 

@@ -33,7 +33,7 @@ bool ParseFiniteNumber(const std::string& text, double* out);
 
 // Help text of --up, shared by the subcommands that perceive a scan (see UpComesFromDataset).
 inline constexpr const char* kUpOptionHelp =
-    "up axis of the scan frame, e.g. 0,-1,0, or auto (from the scan's largest plane); default: the "
+    "up axis of the scan frame, e.g. 0,-1,0 or -y, or auto (from the scan's largest plane); default: the "
     "up axis of a dataset.json beside the scan, else auto";
 
 // True when nothing on the command line decides the up axis (no --up, no config file, no

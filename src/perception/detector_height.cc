@@ -126,6 +126,8 @@ DetectorInfo HeightDetector() {
   };
   d.thresholds_source = "absolute heights; extent_fraction tuned on datasets/tune";
   d.uses_thresholds = false;  // seed height and extent fraction, not a band on an image
+  d.needs_normals = false;  // heights only
+  d.uses_relief = true;     // its region stage is the relief's hysteresis
   d.region = [](const DetectorImageInput& in, cv::Mat* shown) {
     if (shown) *shown = in.relief;
     return HysteresisRegion(in.relief, in.inner_mask, in.options.height);

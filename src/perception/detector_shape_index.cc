@@ -89,9 +89,10 @@ DetectorInfo ShapeIndexDetector() {
   d.upper_threshold = 0.5 * (0.625 + 1.0);   // SI < 0.625
   d.normalization = RegionOptions::Normalization::kNone;
   d.thresholds_source = "Li et al. 2016 band";
+  d.needs_normals = false;  // the height map's Hessian, no normals
   d.region = [](const DetectorImageInput& in, cv::Mat* shown) {
     const cv::Mat si = ShapeIndexImage(in.projection.height, in.inner_mask,
-                                       in.projection.grid.pixel_size, ShapeIndexOptions{});
+                                       in.projection.grid.pixel_size, in.options.shape_index);
     cv::Mat region(si.size(), CV_8U, cv::Scalar(0));
     const double lower = in.options.region.lower_threshold, upper = in.options.region.upper_threshold;
     for (int r = 0; r < si.rows; ++r)

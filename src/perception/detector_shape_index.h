@@ -8,19 +8,9 @@
 #include <opencv2/core.hpp>
 
 #include "perception/detectors.h"
+#include "perception/shape_index_options.h"
 
 namespace ironkit {
-
-struct ShapeIndexOptions {
-  // Gaussian scale of the height-map Hessian. Li et al. used 15 px on their own height maps;
-  // here it is metric: 1 cm matches the half width of the wrinkles of a shirt (2-6 cm wide).
-  double sigma = 0.01;  // m
-  // Pixels flatter than this curvedness sqrt((k1^2 + k2^2) / 2) have no meaningful shape
-  // index (noise on flat cloth takes every SI value); they are never wrinkle. 5 /m = a
-  // curvature radius of 20 cm. Stands in for Li et al.'s normalised-volume filter.
-  double min_curvedness = 5.0;  // 1/m
-  void Check() const;
-};
 
 // Per pixel of `height` (CV_32F board-frame z, NaN where empty): (SI + 1) / 2 in [0, 1]
 // where `mask` is set, the height is defined near the pixel and the curvedness reaches

@@ -9,6 +9,15 @@
 namespace ironkit {
 namespace {
 
+// Provenance of the bands chosen on the tuning split (issue 12 item 6).
+void SetTuned(DetectorInfo& d) {
+  d.tuned_split = "datasets/tune";
+  d.tuned_date = "2026-12-14";
+  d.tuned_command =
+      "ironkit eval datasets/paper10 --tune datasets/tune --descriptors all -o reports/paper10";
+  d.thresholds_source = "tuned on " + d.tuned_split + " (" + d.tuned_date + ", " + d.tuned_command + ")";
+}
+
 std::vector<DetectorInfo> MakeRegistry() {
   std::vector<DetectorInfo> all;
   {
@@ -31,10 +40,12 @@ std::vector<DetectorInfo> MakeRegistry() {
     d.compute = [](const DetectorInput& in) {
       return ComputeRsd(in.points_board, in.normals.normals, in.options.rsd).r_min;
     };
-    // Placeholder band until tuned on datasets/tune (see reports/ for the sweep).
-    d.lower_threshold = -0.01;
-    d.upper_threshold = 0.5;
-    d.thresholds_source = "untuned placeholder";
+    // The band `ironkit eval` chose on datasets/tune (threshold_sweep.csv of reports/paper10;
+    // best mean JSI there 0.6002); tests/eval_registered_thresholds_test.cc keeps it equal to
+    // the committed report's.
+    d.lower_threshold = 0.00;
+    d.upper_threshold = 0.20;
+    SetTuned(d);
     all.push_back(d);
   }
   {
@@ -42,13 +53,21 @@ std::vector<DetectorInfo> MakeRegistry() {
     d.name = "surface_variation";
     d.description = "surface variation l0/(l0+l1+l2) at the normal radius (PCA curvature), min-max normalised";
     d.compute = [](const DetectorInput& in) { return in.normals.curvature; };
-    d.lower_threshold = 0.2;
-    d.upper_threshold = 1.01;
-    d.thresholds_source = "untuned placeholder";
+    d.lower_threshold = 0.10;  // as rsd: chosen on datasets/tune (best mean JSI there 0.4581)
+    d.upper_threshold = 0.85;
+    SetTuned(d);
     all.push_back(d);
   }
   all.push_back(HeightDetector());      // perception/detector_height.cc
-  all.push_back(ShapeIndexDetector());  // perception/detector_shape_index.cc
+  {
+    DetectorInfo d = ShapeIndexDetector();  // perception/detector_shape_index.cc
+    // Li et al.'s band (0.4375 / 0.8125 as (SI+1)/2) is its literature value; the band the
+    // evaluation uses is the one chosen on datasets/tune (best mean JSI there 0.8492).
+    d.lower_threshold = 0.60;
+    d.upper_threshold = 0.95;
+    SetTuned(d);
+    all.push_back(d);
+  }
   return all;
 }
 
@@ -69,6 +88,16 @@ std::vector<std::string> RegisteredDetectors() {
   std::vector<std::string> names;
   for (const DetectorInfo& d : Detectors()) names.push_back(d.name);
   return names;
+}
+
+std::string ThresholdsWarning(const DetectorInfo& detector, const RegionOptions& region) {
+  if (!detector.placeholder_thresholds || !detector.uses_thresholds) return "";
+  if (region.lower_threshold != detector.lower_threshold || region.upper_threshold != detector.upper_threshold)
+    return "";
+  return "detector '" + detector.name + "' runs with its untuned placeholder band " +
+         std::to_string(detector.lower_threshold) + " / " + std::to_string(detector.upper_threshold) +
+         ": no evaluation scored it; tune it with `ironkit eval --tune` or set region.lower_threshold "
+         "and region.upper_threshold";
 }
 
 PerceptionOptions DefaultOptionsFor(const std::string& detector) {

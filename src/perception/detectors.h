@@ -38,11 +38,22 @@ struct DetectorInfo {
   double upper_threshold = 0.95;
   RegionOptions::Normalization normalization = RegionOptions::Normalization::kMinMax;
   std::string thresholds_source;
+  // Provenance of a band chosen on a tuning split by `ironkit eval` (issue 12 item 6): the
+  // split, the date and the command whose threshold sweep chose it (its report records the
+  // sweep). Empty for bands from the paper or the literature.
+  std::string tuned_split, tuned_date, tuned_command;
+  // An untuned guess: a warning is printed whenever a run uses it (ThresholdsWarning).
+  bool placeholder_thresholds = false;
   // Optional: returns the CV_8U 0/255 wrinkle region (before the minimum-area filter) and
   // optionally the image to show as "normalized". Null = the common threshold stage.
   std::function<cv::Mat(const DetectorImageInput&, cv::Mat* shown)> region;
   // False when the region stage ignores lower/upper_threshold (reports show no band then).
   bool uses_thresholds = true;
+  // The stages a detector needs: normals (skipped, and not timed, when false) and the relief
+  // image as the input of its own region stage. The detector's timed work is "normals" (when
+  // used) + "descriptor" + "detector_region" (its own region stage, when it has one).
+  bool needs_normals = true;
+  bool uses_relief = false;
 };
 
 // The detector the command line uses when none is named (perceive, iron, render). Not the
@@ -55,6 +66,9 @@ inline constexpr const char* kCommandLineDefaultDetector = "height";
 const std::vector<DetectorInfo>& Detectors();
 const DetectorInfo* FindDetector(const std::string& name);  // nullptr if unknown
 std::vector<std::string> RegisteredDetectors();
+
+// A warning when `region` uses the detector's untuned placeholder band; "" otherwise.
+std::string ThresholdsWarning(const DetectorInfo& detector, const RegionOptions& region);
 
 // Options with the defaults of `detector`: the paper's for "wild"; the registered thresholds
 // (from the tuning split) for the others. @throws Error for an unknown detector.

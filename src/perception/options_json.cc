@@ -83,6 +83,8 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("height.relief_smoothing", o.height.relief_smoothing);
   f("height.seed_height", o.height.seed_height);
   f("height.extent_fraction", o.height.extent_fraction);
+  f("shape_index.sigma", o.shape_index.sigma);
+  f("shape_index.min_curvedness", o.shape_index.min_curvedness);
   f("projection.pixel_size", o.projection.pixel_size);
   f("projection.aggregate", o.projection.aggregate);
   f("projection.min_height", o.projection.min_height);

@@ -11,6 +11,7 @@
 #include "perception/plane.h"
 #include "perception/rsd.h"
 #include "perception/segmentation.h"
+#include "perception/shape_index_options.h"
 #include "perception/wild.h"
 
 namespace ironkit {
@@ -83,6 +84,7 @@ struct PerceptionOptions {
   WildOptions wild;
   RsdOptions rsd;
   HeightDetectorOptions height;  // detector "height" (beyond the paper)
+  ShapeIndexOptions shape_index;  // detector "shape_index" (Li et al. 2016)
   ProjectionOptions projection;
   RegionOptions region;
   PathOptions path;

@@ -74,7 +74,11 @@ struct PerceptionResult {
   std::vector<Eigen::Vector3d> path_robot;   // m, robot frame when robot_from_scan given
   bool has_robot_frame = false;
 
-  double wrinkleness = 0.0;   // garment points flagged wrinkle / garment points (eq. 8)
+  // Paper eq. 8: garment points flagged wrinkle / G, with G = the garment points projected
+  // into the top-view image (wrinkleness_points): overhang below projection.min_height, which
+  // can never be flagged, is not in G.
+  double wrinkleness = 0.0;
+  std::size_t wrinkleness_points = 0;
   int wrinkle_pixels = 0;
   int wrinkle_blobs = 0;      // connected blobs of wrinkle_region
   std::vector<std::pair<std::string, double>> timings_s;  // stage -> seconds, in run order

@@ -29,6 +29,7 @@ void PerceptionOptions::Check() const {
   wild.Check();
   rsd.Check();
   height.Check();
+  shape_index.Check();
   projection.Check();
   region.Check();
   path.Check();
@@ -146,10 +147,14 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   result.garment_board.reserve(seg.garment.size());
   for (std::uint32_t i : seg.garment) result.garment_board.push_back(points_board[i]);
 
-  // 3. Normals and the descriptor, on the garment in the board frame.
-  const NormalsResult normals = EstimateNormals(result.garment_board, options.normals);
-  result.garment_normals = normals.normals;
-  clock.Stage("normals");
+  // 3. Normals (only for detectors that use them) and the descriptor, on the garment in the
+  // board frame.
+  NormalsResult normals;
+  if (detector.needs_normals) {
+    normals = EstimateNormals(result.garment_board, options.normals);
+    result.garment_normals = normals.normals;
+    clock.Stage("normals");
+  }
   result.descriptor = detector.compute(DetectorInput{result.garment_board, normals, options});
   IRONKIT_CHECK(result.descriptor.size() == result.garment_board.size(), "detector '", detector.name,
                 "' returned ", result.descriptor.size(), " values for ", result.garment_board.size(), " points");
@@ -169,8 +174,15 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   result.garment_pixel = projection.pixel_of;
   clock.Stage("projection");
 
-  // 5. Mask closing, normalisation, thresholds (or the detector's own region stage).
+  // 5. Mask closing, normalisation, then the one region stage (perception/region.h
+  // WrinkleRegion: band, minimum blob area, relief gate), on the normalised image or on the
+  // detector's own region.
   Region region = ExtractWrinkleRegion(projection.values, projection.mask, grid.pixel_size, options.region);
+  cv::Mat band_input = region.normalized;
+  double lower = options.region.lower_threshold, upper = options.region.upper_threshold;
+  // A detector's own region stage is its work: timed as "detector_region" (with the relief,
+  // its input for "height"), which the evaluation counts as its time.
+  if (detector.region) clock.Stage("region");
   // The cloth's relief, computed once: the "height" detector's input and the shared
   // no-wrinkle decision's measure.
   if (detector.region || options.region.min_blob_relief > 0) {
@@ -188,19 +200,17 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
     const cv::Mat raw = detector.region(
         DetectorImageInput{result.garment_board, result.descriptor, projection, region.inner_mask,
                            result.relief_image, options}, &shown);
-    const int min_pixels = static_cast<int>(
-        std::ceil(options.region.min_blob_area_m2 / (grid.pixel_size * grid.pixel_size)));
-    cv::Mat as_float;
-    raw.convertTo(as_float, CV_32F, 1.0 / 255.0);
-    region.region = ThresholdRegion(as_float, region.inner_mask, 0.5, 2.0, std::max(1, min_pixels), &region.blobs);
-    region.largest_blob = LargestBlobFilled(region.region);
+    cv::Mat own;  // a new buffer: band_input still shares region.normalized's
+    raw.convertTo(own, CV_32F, 1.0 / 255.0);
+    band_input = own;
+    lower = 0.5;
+    upper = 2.0;
     if (!shown.empty()) region.normalized = shown;
+    clock.Stage("detector_region");
   }
-  if (options.region.min_blob_relief > 0 && cv::countNonZero(region.region) > 0) {
-    // Shared no-wrinkle decision: drop blobs without relief (see RegionOptions::min_blob_relief).
-    region.blobs = ApplyReliefGate(region.region, result.relief_image, options.region.min_blob_relief);
-    region.largest_blob = LargestBlobFilled(region.region);
-  }
+  region.region = WrinkleRegion(band_input, region.inner_mask, lower, upper, result.relief_image,
+                                grid.pixel_size, options.region, &region.blobs);
+  region.largest_blob = LargestBlobFilled(region.region);
   result.inner_mask = region.inner_mask;
   result.contour = region.contour;
   result.normalized_image = region.normalized;
@@ -208,16 +218,22 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   result.wrinkle_pixels = cv::countNonZero(region.region);
   result.wrinkle_blobs = region.blobs;
   result.garment_wrinkle.assign(result.garment.size(), 0);
-  std::size_t flagged = 0;
+  std::size_t flagged = 0, projected = 0;
   for (std::size_t i = 0; i < result.garment.size(); ++i) {
     const int px = result.garment_pixel[i];
-    if (px >= 0 && region.region.data[px]) {
+    if (px < 0) continue;
+    ++projected;
+    if (region.region.data[px]) {
       result.garment_wrinkle[i] = 1;
       ++flagged;
     }
   }
-  result.wrinkleness = static_cast<double>(flagged) / static_cast<double>(result.garment.size());
-  clock.Stage("region");
+  // Paper eq. 8 with G = the garment points on the ironing surface (projected into the
+  // image): cloth hanging over the board (below projection.min_height) can never be flagged
+  // and is left out, the same for every detector (issue 12 item 10).
+  result.wrinkleness_points = projected;
+  result.wrinkleness = projected ? static_cast<double>(flagged) / static_cast<double>(projected) : 0.0;
+  clock.Stage(detector.region ? "region_blobs" : "region");
 
   // 6. Skeleton and path of the largest blob.
   if (result.wrinkle_pixels == 0) {

@@ -112,6 +112,18 @@ int ApplyReliefGate(cv::Mat& region, const cv::Mat& relief, double min_relief) {
   return kept;
 }
 
+cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
+                      const cv::Mat& relief, double pixel_size, const RegionOptions& options, int* blobs) {
+  const int min_pixels =
+      pixel_size > 0 ? static_cast<int>(std::ceil(options.min_blob_area_m2 / (pixel_size * pixel_size))) : 1;
+  int kept = 0;
+  cv::Mat region = ThresholdRegion(values, inner_mask, lower, upper, std::max(1, min_pixels), &kept);
+  if (options.min_blob_relief > 0 && !relief.empty() && kept > 0)
+    kept = ApplyReliefGate(region, relief, options.min_blob_relief);
+  if (blobs) *blobs = kept;
+  return region;
+}
+
 cv::Mat LargestBlobFilled(const cv::Mat& binary) {
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(binary.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);

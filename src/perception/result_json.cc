@@ -1,5 +1,7 @@
 #include "perception/result_json.h"
 
+#include <filesystem>
+
 #include "core/check.h"
 #include "core/text.h"
 #include "perception/options_json.h"
@@ -41,7 +43,9 @@ json ToJson(const PerceptionResult& r, const Scan& scan, const PerceptionOptions
     return a;
   };
   json j;
-  j["input"] = EscapeInvalidUtf8(scan.source);  // non-UTF-8 file names as \xHH
+  // Absolute, so `render OUTDIR` finds the scan from any folder; non-UTF-8 file names as \xHH.
+  j["input"] = EscapeInvalidUtf8(
+      scan.source.empty() ? scan.source : std::filesystem::absolute(scan.source).lexically_normal().string());
   j["points"] = scan.size();
   j["input_vertices"] = scan.input_vertex_count;
   j["dropped_nonfinite"] = scan.dropped_nonfinite;
@@ -67,6 +71,7 @@ json ToJson(const PerceptionResult& r, const Scan& scan, const PerceptionOptions
   j["colour_separation"] = r.colour_separation;
   j["colour_distance"] = r.colour_distance;
   j["wrinkleness"] = r.wrinkleness;
+  j["wrinkleness_points"] = r.wrinkleness_points;  // G: garment points on the ironing surface
   j["wrinkle_pixels"] = r.wrinkle_pixels;
   j["wrinkle_blobs"] = r.wrinkle_blobs;
   j["grid"] = r.grid.cols > 0 ? ToJson(r.grid) : json(nullptr);

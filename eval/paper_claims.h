@@ -1,0 +1,49 @@
+// The paper's claims about Table I, their rules and verdicts in one tested place (issue 12
+// item 4). The report only formats what this returns.
+//
+// Claims (Estevez et al. 2017, Table I and its text):
+//  - accuracy: "WiLD's mean JSI is over 25 % better than RSD's" (64.43 % vs 38.10 %). Two
+//    readings: relative (ratio WiLD / RSD > 1.25; paper 1.69) and absolute (difference over
+//    +25 points; paper +26.33). Reproduced when the relative reading holds.
+//  - speed: "WiLD is more than 40 % faster than RSD" (35.677 s vs 51.22 s), read as a speed
+//    ratio: RSD time / WiLD time > 1.40 (paper 1.44). (The reading "WiLD takes < 60 % of RSD's
+//    time" fails the paper's own numbers: 35.68 > 0.6 x 51.22 = 30.73.)
+// Every rule is checked against the paper's own numbers in the tests: a rule the paper fails
+// is the wrong reading.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "eval/evaluate.h"
+
+namespace ironkit::eval {
+
+struct PaperClaim {
+  std::string id;         // "accuracy", "speed"
+  std::string statement;  // the paper's words
+  std::string rule;       // the test applied
+  double paper_wild = 0;  // the paper's numbers (fraction JSI, or seconds)
+  double paper_rsd = 0;
+};
+const std::vector<PaperClaim>& PaperClaims();
+
+// The rule of a claim applied to a (WiLD, RSD) pair of means.
+bool AccuracyRelative(double wild_jsi, double rsd_jsi);  // wild > 1.25 rsd
+bool AccuracyAbsolute(double wild_jsi, double rsd_jsi);  // wild - rsd > 0.25
+bool SpeedClaim(double wild_time_s, double rsd_time_s);  // rsd / wild > 1.40
+
+struct ClaimVerdict {
+  std::string claim;      // PaperClaim::id
+  std::string wild_run;   // "wild" or "paper"
+  std::optional<bool> reproduced;  // none: not testable (a run missing, no scored scan)
+  std::optional<double> wild, rsd;  // the measured means
+  std::string text;       // one sentence for the report
+};
+
+// Verdicts of every claim for each WiLD run present ("wild", "paper") against "rsd".
+std::vector<ClaimVerdict> CheckPaperClaims(const std::map<std::string, DescriptorSummary>& summary);
+
+}  // namespace ironkit::eval

@@ -1,0 +1,61 @@
+#include "perception/presets.h"
+
+#include "core/check.h"
+#include "perception/options_json.h"
+
+namespace ironkit {
+
+const std::vector<PresetSetting>& PaperPresetSettings() {
+  static const std::vector<PresetSetting> kPaper = {
+      {"plane.choice", "\"highest_along_up\"", "the plane with the highest z (= along up)"},
+      {"plane.stop_remaining_fraction", "", "not in the paper: kept (the extraction must stop)"},
+      {"plane.min_inlier_fraction", "0", "not in the paper: no minimum"},
+      {"plane.same_surface_distance", "0", "not in the paper: no fold-plane merge"},
+      {"plane.estimate_up", "", "known up: kept (--up or dataset.json; estimated only without)"},
+      {"plane.min_board_area", "0", "any aligned plane"},
+      {"plane.min_board_width", "0", "any aligned plane"},
+      {"max_object_height", "1000", "not in the paper: nothing excluded under tall objects"},
+      {"segmentation.clusters", "2", "k = kG + kB = 2"},
+      {"segmentation.rule", "\"highest_centroid\"", "\"spatial location of its centroid\""},
+      {"segmentation.random_seed", "", "not in the paper: kept (deterministic)"},
+      {"segmentation.features", "\"paper\"", "k-means on (x, y, z, h, s, v)"},
+      {"segmentation.include_overhang", "false", "not in the paper: no overhang"},
+      {"segmentation.cluster_tolerance_spacing_factor", "0", "fixed 5 mm tolerance"},
+      {"projection.aggregate", "\"zbuffer\"", "z-buffering"},
+      {"projection.min_height", "-1000", "not in the paper: no crop of the projected points"},
+      {"region.erosion_size_px", "11", "erosion structuring element size 11"},
+      {"region.dilation_size_px", "", "not in the paper: kept (7)"},
+      {"region.authors_min_max", "false", "min-max over the mask"},
+      {"region.min_normalization_span", "0", "pure min-max"},
+      {"region.min_blob_area_m2", "0", "no minimum blob area"},
+      {"region.min_blob_relief", "0", "no relief gate"},
+      {"region.noise_factor", "0", "not in the paper: fixed thresholds"},
+      {"region.lower_threshold", "0.4", "L_t = 0.4"},
+      {"region.upper_threshold", "0.95", "H_t = 0.95"},
+      {"wild.authors_plus_one_bias", "false", "the mean"},
+      {"path.authors_start_end", "false", "start nearest the contour"},
+  };
+  return kPaper;
+}
+
+std::vector<std::string> PresetAssignments(const std::string& preset) {
+  if (preset != "paper") throw Error("unknown preset '" + preset + "' (known: paper)");
+  std::vector<std::string> out;
+  out.push_back("detector=\"wild\"");
+  for (const PresetSetting& s : PaperPresetSettings())
+    if (!s.value.empty()) out.push_back(s.field + "=" + s.value);
+  return out;
+}
+
+std::string PresetDetector(const std::string& preset) {
+  if (preset != "paper") throw Error("unknown preset '" + preset + "' (known: paper)");
+  return "wild";
+}
+
+PerceptionOptions PaperOptions(const PerceptionOptions& base) {
+  PerceptionOptions options = base;
+  for (const std::string& a : PresetAssignments("paper")) options = ApplySetting(a, options);
+  return options;
+}
+
+}  // namespace ironkit
