@@ -20,6 +20,7 @@ const std::vector<PresetSetting>& PaperPresetSettings() {
       {"segmentation.random_seed", "", "not in the paper: kept (deterministic)"},
       {"segmentation.features", "\"paper\"", "k-means on (x, y, z, h, s, v)"},
       {"segmentation.include_overhang", "false", "not in the paper: no overhang"},
+      {"segmentation.min_colour_separation_unproud", "0", "not in the paper: the garment is assumed"},
       {"segmentation.cluster_tolerance_spacing_factor", "0", "fixed 5 mm tolerance"},
       {"projection.aggregate", "\"zbuffer\"", "z-buffering"},
       {"projection.min_height", "-1000", "not in the paper: no crop of the projected points"},
