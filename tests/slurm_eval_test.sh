@@ -171,12 +171,22 @@ for attempt in 1 2 3; do
     [ -z "$(squeue -h -o %i)" ] && break
     sleep 0.02
   done
-  [ -n "$killed" ] && break
   wait_merged "$SCRATCH/s2" 240
+  if [ -n "$killed" ]; then
+    # scancel is asynchronous: under load the task may finish its scans before the signal
+    # lands. Then it was not interrupted (one header, a "done" line, nothing resubmitted).
+    log="$SCRATCH/s2/shards/shard-0$killed-of-04.jsonl"
+    if [ "$(grep -c '"kind":"header"' "$log")" = 1 ] && grep -q '"kind":"done"' "$log" &&
+       ! grep -q "^shards .* array $killed of 4" "$SCRATCH/s2/slurm/jobs.txt"; then
+      echo "attempt $attempt: task $killed finished before the cancel landed; again"
+      killed=""
+      continue
+    fi
+    break
+  fi
   echo "attempt $attempt: every shard finished before one was caught mid-way; again"
 done
 [ -n "$killed" ] || fail "no task was caught mid-way in 3 tries (every shard finished too fast)"
-wait_merged "$SCRATCH/s2" 240
 compare "$SCRATCH/s2" || fail "run 2"
 grep -q "^shards .* array $killed of 4" "$SCRATCH/s2/slurm/jobs.txt" || fail "shard $killed was not resubmitted: $(cat "$SCRATCH/s2/slurm/jobs.txt")"
 "$PY" - "$SCRATCH/s2/shards/shard-0$killed-of-04.jsonl" <<'EOF' || fail "the resubmitted shard's log"

@@ -491,15 +491,28 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     }
     for (int c = 0; c < options.clusters; ++c)
       if (n[c] > 0) centre[c] /= n[c];
+    // Colour references are the clusters large enough to take a level: a sliver of the hanging
+    // cloth itself (just below the board, judged cover by its height) must not vote.
+    std::vector<char> reference(options.clusters, 0);
+    bool any_reference = false;
+    for (int c = 0; c < options.clusters; ++c)
+      any_reference |= (reference[c] = n[c] > 0 && n[c] >= options.min_cluster_share * double(candidates.size()));
+    if (!any_reference)
+      for (int c = 0; c < options.clusters; ++c) reference[c] = n[c] > 0;
+    std::vector<char> in_garment(points_board.size(), 0);
+    for (std::uint32_t i : result.garment) in_garment[i] = 1;
     std::vector<std::uint32_t> grown = result.garment;
     for (std::size_t i = 0; i < points_board.size(); ++i) {
+      // Below the board plane (the band just under it included, so the cloth turning down over
+      // the edge stays connected to the top), down to overhang_depth.
       const float z = points_board[i].z();
-      if (z >= options.min_height || z < -options.overhang_depth) continue;
+      if (in_garment[i] || z >= 0.0f || z < -options.overhang_depth) continue;
       const Eigen::Vector3d c = cone(static_cast<std::uint32_t>(i));
-      int nearest = 0;
-      for (int k = 1; k < options.clusters; ++k)
-        if ((c - centre[k]).squaredNorm() < (c - centre[nearest]).squaredNorm()) nearest = k;
-      if (result.garment_clusters[nearest]) grown.push_back(static_cast<std::uint32_t>(i));
+      int nearest = -1;
+      for (int k = 0; k < options.clusters; ++k)
+        if (reference[k] && (nearest < 0 || (c - centre[k]).squaredNorm() < (c - centre[nearest]).squaredNorm()))
+          nearest = k;
+      if (nearest >= 0 && result.garment_clusters[nearest]) grown.push_back(static_cast<std::uint32_t>(i));
     }
     if (grown.size() > result.garment.size()) {
       std::sort(grown.begin(), grown.end());
