@@ -70,6 +70,7 @@ TEST(PaperPreset, OptionsAreThePapers) {
   EXPECT_FALSE(p.segmentation.include_overhang);
   EXPECT_EQ(p.segmentation.cluster_tolerance_spacing_factor, 0.0);
   EXPECT_EQ(p.plane.min_inlier_fraction, 0.0);
+  EXPECT_EQ(p.plane.stop_remaining_fraction, 0.3);  // the authors' code, where the paper is silent
   EXPECT_EQ(p.plane.same_surface_distance, 0.0);
   EXPECT_LT(p.projection.min_height, -1.0);  // no crop
   EXPECT_EQ(p.projection.aggregate, ProjectionOptions::Aggregate::kZBuffer);
@@ -81,8 +82,8 @@ TEST(PaperPreset, OptionsAreThePapers) {
   EXPECT_NE(ToJson(d), ToJson(p));
   // Kept fields keep the base's value.
   PerceptionOptions base;
-  base.plane.stop_remaining_fraction = 0.1;
-  EXPECT_EQ(PaperOptions(base).plane.stop_remaining_fraction, 0.1);
+  base.segmentation.random_seed = 123;
+  EXPECT_EQ(PaperOptions(base).segmentation.random_seed, 123);
 }
 
 TEST(PaperPreset, UnknownPresetIsAnError) {

@@ -8,7 +8,11 @@ namespace ironkit {
 const std::vector<PresetSetting>& PaperPresetSettings() {
   static const std::vector<PresetSetting> kPaper = {
       {"plane.choice", "\"highest_along_up\"", "the plane with the highest z (= along up)"},
-      {"plane.stop_remaining_fraction", "", "not in the paper: kept (the extraction must stop)"},
+      // The paper is silent on when the plane extraction stops; with ironkit's 0.02 and no
+      // minimum plane size, small tilted patches of the garment (within |n.u| >= 0.9) are
+      // extracted and the highest one wins: paper10 mean JSI 3.4 %, 5 of 10 no_garment
+      // (measured). The authors' code stops at 30 % remaining, which keeps only large planes.
+      {"plane.stop_remaining_fraction", "0.3", "not in the paper: the authors' code's 30 %"},
       {"plane.min_inlier_fraction", "0", "not in the paper: no minimum"},
       {"plane.same_surface_distance", "0", "not in the paper: no fold-plane merge"},
       {"plane.estimate_up", "", "known up: kept (--up or dataset.json; estimated only without)"},
