@@ -232,6 +232,19 @@ DatasetEval EvaluateDataset(const Dataset& dataset, const EvalOptions& options) 
   return out;
 }
 
+GarmentSummary SummarizeGarment(const std::vector<ScanEval>& scans) {
+  GarmentSummary g;
+  double sum = 0;
+  for (const ScanEval& s : scans) {
+    ++g.evaluated;
+    if (!s.segmentation_jsi) continue;
+    sum += *s.segmentation_jsi;
+    ++g.scans;
+  }
+  if (g.scans > 0) g.mean_iou = sum / g.scans;
+  return g;
+}
+
 std::map<std::string, DescriptorSummary> Summarize(const std::vector<ScanEval>& scans,
                                                    const std::vector<std::string>& descriptors) {
   std::map<std::string, DescriptorSummary> summary;

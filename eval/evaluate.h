@@ -74,6 +74,16 @@ struct DescriptorSummary {
   int total_time_scans = 0;  // behind mean_total_time_s
 };
 
+// Garment IoU (the segmentation against the dataset's garment ground truth, a vertex property
+// `garment` or `part`: datasets/README.md): its mean over the scans that have the truth, with
+// that count, beside the evaluated scans. No mean when no scan has garment truth.
+struct GarmentSummary {
+  std::optional<double> mean_iou;
+  int scans = 0;      // scans with garment ground truth: the mean's n
+  int evaluated = 0;  // all scans of the run
+};
+GarmentSummary SummarizeGarment(const std::vector<ScanEval>& scans);
+
 struct DatasetEval {
   Dataset dataset;
   std::vector<std::string> descriptors;

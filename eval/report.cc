@@ -225,6 +225,15 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
       "with 0. Precision |A n B| / |A| is undefined when nothing was detected: its mean is over "
       "the scans with a detection only (its n can be smaller; such a scan still counts in JSI, "
       "recall and F1). Recall is over the scans with labels."));
+  {
+    const GarmentSummary g = SummarizeGarment(eval.scans);
+    doc.push_back(Text(
+        g.mean_iou ? "Garment IoU (the segmented garment against the dataset's garment ground truth, per "
+                     "input vertex): mean " + Pct(g.mean_iou) + " % (n=" + std::to_string(g.scans) + " of " +
+                         std::to_string(g.evaluated) + " scans; per scan in the table below)."
+                   : "Garment IoU: no scan of this dataset records which vertices are garment (vertex "
+                     "property garment or part), so the segmentation is not scored."));
+  }
   doc.push_back(Text(ClaimStatement(eval)));
   doc.push_back(Text("The paper's times were measured on an Intel Core i7-4790 @ 3.60GHz with "
                      "PCL 1.7 on real KinectFusion scans; times here are on " +
@@ -264,7 +273,7 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
   // Per-scan details.
   doc.push_back(Heading(2, "Per-scan results"));
   Table ps;
-  ps.header = {"Scan", "Status", "Vertices", "Garment pts", "Labelled", "Segmentation JSI (%)"};
+  ps.header = {"Scan", "Status", "Vertices", "Garment pts", "Labelled", "Garment IoU (%)"};
   for (const std::string& d : eval.descriptors) {
     const std::string n = DisplayName(d);
     for (const char* f : {" status", " JSI (%)", " P (%)", " R (%)", " wrinkleness"})
@@ -515,13 +524,15 @@ json ResultsJson(const DatasetEval& eval, const ReportInputs& in) {
                      {"total_time_scans", s.total_time_scans}};
   }
   j["summary"] = summary;
+  const GarmentSummary garment = SummarizeGarment(eval.scans);
+  j["garment_iou"] = {{"mean", OrNull(garment.mean_iou)}, {"scans", garment.scans}, {"of", garment.evaluated}};
   j["gates"] = in.gates;
   return j;
 }
 
 std::string ResultsCsv(const DatasetEval& eval) {
   std::ostringstream csv;
-  csv << "scan,file,scan_status,points,garment_points,labelled_points,descriptor,status,jsi,"
+  csv << "scan,file,scan_status,points,garment_points,garment_iou,labelled_points,descriptor,status,jsi,"
          "precision,recall,f1,wrinkleness,descriptor_time_s,total_time_s,lower_threshold,"
          "upper_threshold\n";
   for (const ScanEval& s : eval.scans) {
@@ -531,7 +542,7 @@ std::string ResultsCsv(const DatasetEval& eval) {
       const DescriptorEval& e = it->second;
       csv << CsvText(s.entry.name) << ',' << CsvText(fs::path(s.entry.path).filename().string())
           << ',' << s.status << ',' << s.points << ',' << s.garment_points << ','
-          << (s.evaluated ? std::to_string(s.labelled_points) : "") << ',' << d << ','
+          << CsvNum(s.segmentation_jsi) << ',' << (s.evaluated ? std::to_string(s.labelled_points) : "") << ',' << d << ','
           << e.status << ',' << CsvNum(e.scores.jsi) << ',' << CsvNum(e.scores.precision) << ','
           << CsvNum(e.scores.recall) << ',' << CsvNum(e.scores.f1) << ','
           << CsvNum(e.wrinkleness) << ',' << CsvNum(e.descriptor_time_s) << ','

@@ -237,3 +237,49 @@ TEST_F(EvalEndToEnd, CliGateExitCodes) {
 
 }  // namespace
 }  // namespace ironkit::eval
+
+namespace ironkit::eval {
+namespace {
+
+// Issue 11 item 6: garment IoU per scan and its mean (with its n) in every report format.
+TEST(GarmentIou, MeanWithCountInJsonCsvMarkdownAndHtml) {
+  DatasetEval e;
+  e.dataset.name = "g";
+  e.dataset.root = "g";
+  e.descriptors = {"wild"};
+  const std::optional<double> ious[] = {0.9, std::nullopt, 0.5};
+  for (int i = 0; i < 3; ++i) {
+    ScanEval s;
+    s.entry.name = "s" + std::to_string(i);
+    s.entry.path = "g/s" + std::to_string(i) + ".ply";
+    s.evaluated = true;
+    s.segmentation_jsi = ious[i];
+    s.descriptors["wild"].status = "ok";
+    e.scans.push_back(s);
+  }
+  e.summary = Summarize(e.scans, e.descriptors);
+  const GarmentSummary g = SummarizeGarment(e.scans);
+  ASSERT_TRUE(g.mean_iou);
+  EXPECT_DOUBLE_EQ(*g.mean_iou, 0.7);
+  EXPECT_EQ(g.scans, 2);
+  EXPECT_EQ(g.evaluated, 3);
+  ReportInputs in;
+  const nlohmann::json j = ResultsJson(e, in);
+  EXPECT_DOUBLE_EQ(j["garment_iou"]["mean"].get<double>(), 0.7);
+  EXPECT_EQ(j["garment_iou"]["scans"], 2);
+  EXPECT_DOUBLE_EQ(j["scans"][0]["segmentation_jsi"].get<double>(), 0.9);
+  const std::string csv = ResultsCsv(e);
+  EXPECT_NE(csv.find("garment_points,garment_iou,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",0.9,"), std::string::npos) << csv;
+  const std::string want = "mean 70.00 % (n=2 of 3 scans";
+  EXPECT_NE(ReportMarkdown(e, in, ".").find(want), std::string::npos);
+  EXPECT_NE(ReportHtml(e, in).find(want), std::string::npos);
+  // No truth anywhere: said so, no mean.
+  for (ScanEval& s : e.scans) s.segmentation_jsi.reset();
+  EXPECT_FALSE(SummarizeGarment(e.scans).mean_iou);
+  EXPECT_TRUE(ResultsJson(e, in)["garment_iou"]["mean"].is_null());
+  EXPECT_NE(ReportMarkdown(e, in, ".").find("not scored"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ironkit::eval

@@ -239,15 +239,19 @@ class EvalResumeCli : public ::testing::Test {
     return j;
   }
   static std::string StableCsv(const fs::path& csv) {
+    // Every column but the timings (found by name in the header).
     std::string out;
+    std::vector<bool> keep;
     for (const std::string& line : Lines(ReadText(csv))) {
       std::vector<std::string> cells;
       std::stringstream ss(line);
       std::string c;
       while (std::getline(ss, c, ',')) cells.push_back(c);
-      cells.resize(17);
-      cells.erase(cells.begin() + 13, cells.begin() + 15);  // descriptor_time_s, total_time_s
-      for (const std::string& x : cells) out += x + ",";
+      if (keep.empty())
+        for (const std::string& name : cells) keep.push_back(name != "descriptor_time_s" && name != "total_time_s");
+      cells.resize(keep.size());
+      for (std::size_t i = 0; i < cells.size(); ++i)
+        if (keep[i]) out += cells[i] + ",";
       out += "\n";
     }
     return out;

@@ -306,6 +306,8 @@ bool FinishReport(const std::string& out, const eval::DatasetEval& result, eval:
                   s.mean_descriptor_time_s ? std::to_string(*s.mean_descriptor_time_s).c_str() : "n/a",
                   s.time_scans);
     }
+    const eval::GarmentSummary g = eval::SummarizeGarment(result.scans);
+    if (g.mean_iou) std::printf("  garment IoU        mean %s  (n=%d of %d)\n", Pct(g.mean_iou).c_str(), g.scans, g.evaluated);
     for (const eval::ScanEval& s : result.scans)
       if (s.status != "ok") std::printf("  %s: %s %s\n", s.entry.name.c_str(), s.status.c_str(), s.message.c_str());
     for (const std::string& g : inputs.gates) std::printf("  %s\n", g.c_str());

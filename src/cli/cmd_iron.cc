@@ -8,6 +8,7 @@
 
 #include "cli/cli_common.h"
 #include "cli/commands.h"
+#include "perception/presets.h"
 #include "perception/detectors.h"
 #include "cli/perceive_output.h"
 #include "control/arm_log.h"
@@ -105,7 +106,7 @@ int Replay(const std::string& path, double tolerance) {
 
 int RunIron(int argc, char** argv) {
   CLI::App app{kHelp, "ironkit iron"};
-  std::string detector = kCommandLineDefaultDetector, perception_config;
+  std::string detector = kCommandLineDefaultDetector, perception_config, perception_preset;
   std::vector<std::string> perception_set;
   std::string arm = "mock", outdir, scan_path, strategy = "velocity", robot, up, preset = "paper10";
   std::uint64_t scene_seed = 1;
@@ -141,6 +142,10 @@ int RunIron(int argc, char** argv) {
   app.add_option("--max-board-tilt", cfg.max_board_tilt_deg,
                  "deg, refuse a perceived board whose normal is further than this from robot +z (default 3)");
   app.add_option("--detector", detector, "wrinkle detector of the perception (default height; wild = the paper's)");
+  CLI::Option* detector_opt = app.get_option("--detector");
+  app.add_option("--perception-preset", perception_preset,
+                 "paper: the perception is exactly the paper's pipeline with its parameters (WiLD, every "
+                 "README deviation at its paper value; --perception-config and --set still apply on top)");
   app.add_option("--perception-config", perception_config, "JSON perception options (as ironkit perceive --print-options)");
   app.add_option("--set", perception_set, "override one perception option, e.g. --set region.lower_threshold=0.3");
   app.add_option("-o,--output", outdir, "output directory");
@@ -149,6 +154,18 @@ int RunIron(int argc, char** argv) {
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress); rc >= 0) return rc;
   cfg.reach_centre = Eigen::Vector2d(reach[0], reach[1]);
   cfg.seed = scene_seed;
+  if (!perception_preset.empty()) {
+    if (perception_preset != "paper" ||
+        (detector_opt->count() > 0 && detector != PresetDetector(perception_preset))) {
+      std::fprintf(stderr, "ironkit iron: --perception-preset %s%s\n", perception_preset.c_str(),
+                   perception_preset != "paper" ? " is unknown (known: paper)" : " runs --detector wild only");
+      return 2;
+    }
+    detector = PresetDetector(perception_preset);
+    std::vector<std::string> with_preset = PresetAssignments(perception_preset);
+    with_preset.insert(with_preset.end(), perception_set.begin(), perception_set.end());
+    perception_set = with_preset;
+  }
 
   if (arm.rfind("recorded:", 0) == 0) return Replay(arm.substr(9), tolerance);
   if (arm != "mock") {

@@ -56,7 +56,10 @@ def test_perceive_gives_the_numbers_of_the_cli(tmp_path):
     assert r["path"]["robot"] is None
     assert r["images"]["mask"].shape == (r["grid"]["rows"], r["grid"]["cols"])
     assert set(r["images"]["mask"].ravel().tolist()) <= {0, 255}
-    assert abs(r["wrinkleness"] - r["garment_wrinkle"].mean()) < 1e-9
+    # Wrinkleness G counts the garment points projected onto the board only (overhang left out).
+    points = r["result_json"]["wrinkleness_points"]
+    assert 0 < points <= len(r["garment"])
+    assert abs(r["wrinkleness"] - r["garment_wrinkle"].sum() / points) < 1e-9
     assert r["timings"] and all(t >= 0 for t in r["timings"].values())
 
 
