@@ -123,6 +123,9 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
     // cover's own noise into height levels.
     grey.assign(scan.size(), Rgb{128, 128, 128});
     segmentation.clusters = 2;
+    // The overhang is grown by colour: without colour every point below the board would match
+    // (household held-out 01, depth only: garment IoU 0.44 -> 0.53 but height JSI 0.85 -> 0.05).
+    segmentation.include_overhang = false;
   }
   const SegmentationResult seg =
       SegmentGarment(points_board, scan.has_colors() ? scan.colors : grey, candidates, segmentation);

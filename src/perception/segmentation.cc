@@ -4,6 +4,7 @@
 
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <unordered_map>
 #include <utility>
@@ -508,11 +509,14 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
       const float z = points_board[i].z();
       if (in_garment[i] || z >= 0.0f || z < -options.overhang_depth) continue;
       const Eigen::Vector3d c = cone(static_cast<std::uint32_t>(i));
-      int nearest = -1;
-      for (int k = 0; k < options.clusters; ++k)
-        if (reference[k] && (nearest < 0 || (c - centre[k]).squaredNorm() < (c - centre[nearest]).squaredNorm()))
-          nearest = k;
-      if (nearest >= 0 && result.garment_clusters[nearest]) grown.push_back(static_cast<std::uint32_t>(i));
+      // Strictly nearer a garment colour than any cover colour (a tie is no evidence).
+      double to_garment = std::numeric_limits<double>::infinity(), to_cover = to_garment;
+      for (int k = 0; k < options.clusters; ++k) {
+        if (!reference[k]) continue;
+        double& d = result.garment_clusters[k] ? to_garment : to_cover;
+        d = std::min(d, (c - centre[k]).squaredNorm());
+      }
+      if (to_garment < to_cover) grown.push_back(static_cast<std::uint32_t>(i));
     }
     if (grown.size() > result.garment.size()) {
       std::sort(grown.begin(), grown.end());
