@@ -31,6 +31,7 @@ TEST(EvalSweep, SweepOfATinyImageMatchesHandCounts) {
   r.inner_mask = cv::Mat(1, 4, CV_8U, cv::Scalar(255));
   RegionOptions region;
   region.min_blob_area_m2 = 0;  // single pixels count
+  region.edge_band_m = 0;       // a 1 x 4 image is all outline: no edge-band gate
   const std::vector<std::uint8_t> labels = {0, 1, 1, 0};
   const std::vector<ThresholdPair> grid = {{0.4, 0.8}, {0.0, 1.0}, {0.95, 1.0}};
   const std::vector<Scores> s = SweepScan(scan, r, labels, grid, region);

@@ -221,5 +221,42 @@ TEST(Projection, ZBufferKeepsTheTopPointAndMeanAverages) {
   EXPECT_EQ(pz.pixel_of[0], pz.pixel_of[1]);
 }
 
+// A line along the garment's outline (a hem) is dropped; a wrinkle crossing the garment, which
+// touches the outline at its ends, is kept; so is a blob in the middle.
+TEST(EdgeBandGate, DropsBlobsAlongTheOutlineKeepsBlobsThatCrossIt) {
+  cv::Mat inner = cv::Mat::zeros(60, 60, CV_8U);
+  inner(cv::Rect(5, 5, 50, 50)).setTo(255);
+  cv::Mat region = cv::Mat::zeros(60, 60, CV_8U);
+  region(cv::Rect(12, 5, 30, 2)).setTo(255);   // hem: rows 5-6, at the top edge
+  region(cv::Rect(28, 5, 3, 50)).setTo(255);   // crossing wrinkle, from edge to edge
+  region(cv::Rect(45, 30, 4, 4)).setTo(255);   // blob in the middle (8 px from the edge)
+  // The crossing wrinkle would merge with the hem: keep them apart by one column.
+  region(cv::Rect(27, 5, 5, 2)).setTo(0);
+  cv::Mat gated = region.clone();
+  EXPECT_EQ(ApplyEdgeBandGate(gated, inner, 3.0, 0.6), 2);
+  EXPECT_EQ(cv::countNonZero(gated(cv::Rect(12, 5, 15, 2))), 0);     // hem gone
+  EXPECT_EQ(cv::countNonZero(gated(cv::Rect(28, 7, 3, 48))), 3 * 48);  // wrinkle kept whole
+  EXPECT_EQ(cv::countNonZero(gated(cv::Rect(45, 30, 4, 4))), 16);
+  // A 12 px band reaches the middle blob (7-10 px from the right edge); the crossing wrinkle
+  // still has fewer than 60 % of its rows within 12 px of the top or bottom.
+  cv::Mat wide = region.clone();
+  EXPECT_EQ(ApplyEdgeBandGate(wide, inner, 12.0, 0.6), 1);
+  EXPECT_EQ(cv::countNonZero(wide(cv::Rect(28, 7, 3, 48))), 3 * 48);
+  // Through WrinkleRegion (the stage every detector uses): the option turns it off.
+  RegionOptions off;
+  off.min_blob_area_m2 = 0;
+  off.min_blob_relief = 0;
+  off.edge_band_m = 0;
+  cv::Mat values;
+  region.convertTo(values, CV_32F, 1.0 / 255.0);
+  int blobs = 0;
+  WrinkleRegion(values, inner, 0.5, 2.0, cv::Mat(), 0.005, off, &blobs);
+  EXPECT_EQ(blobs, 4);  // the hem is two pieces (cut where the wrinkle meets it)
+  RegionOptions on = off;
+  on.edge_band_m = 0.015;  // 3 px of 5 mm
+  WrinkleRegion(values, inner, 0.5, 2.0, cv::Mat(), 0.005, on, &blobs);
+  EXPECT_EQ(blobs, 2);
+}
+
 }  // namespace
 }  // namespace ironkit

@@ -97,6 +97,8 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("region.upper_threshold", o.region.upper_threshold);
   f("region.min_blob_area_m2", o.region.min_blob_area_m2);
   f("region.min_blob_relief", o.region.min_blob_relief);
+  f("region.edge_band_m", o.region.edge_band_m);
+  f("region.max_edge_fraction", o.region.max_edge_fraction);
   f("region.noise_factor", o.region.noise_factor);
   f("path.authors_start_end", o.path.authors_start_end);
 }

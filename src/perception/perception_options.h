@@ -63,6 +63,14 @@ struct RegionOptions {
   // single frame or a towel does not seed dozens of specks, while a KinectFusion scan
   // (noise well under 1 mm) keeps the fixed values. 0 = fixed thresholds.
   double noise_factor = 4.0;
+  // Not in the paper: a blob lying along the garment's outline (at least max_edge_fraction of
+  // its pixels within edge_band_m of the inner mask's border) is the hem, a rolled or draped
+  // edge or the fold where the cloth turns down over the board, not a wrinkle to iron: a
+  // wrinkle crosses the cloth and touches the outline at its ends only. Seen on flat
+  // household garments (a 1-2 px line along one edge, 5-8 mm high) and on the hems of the
+  // real uc3m towels. 0 = keep every blob (the paper).
+  double edge_band_m = 0.015;
+  double max_edge_fraction = 0.6;
   // Authors: only the largest blob, filled, is kept for the skeleton; the region used for
   // wrinkleness keeps all blobs either way.
   void Check() const;

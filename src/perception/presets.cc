@@ -34,6 +34,8 @@ const std::vector<PresetSetting>& PaperPresetSettings() {
       {"region.min_normalization_span", "0", "pure min-max"},
       {"region.min_blob_area_m2", "0", "no minimum blob area"},
       {"region.min_blob_relief", "0", "no relief gate"},
+      {"region.edge_band_m", "0", "every blob is a wrinkle"},
+      {"region.max_edge_fraction", "", "unused (edge_band_m 0)"},
       {"region.noise_factor", "0", "not in the paper: fixed thresholds"},
       {"region.lower_threshold", "0.4", "L_t = 0.4"},
       {"region.upper_threshold", "0.95", "H_t = 0.95"},

@@ -21,6 +21,9 @@ void RegionOptions::Check() const {
                        "< region.upper_threshold");
   IRONKIT_CHECK_OPTION(min_normalization_span >= 0, "region.min_normalization_span", min_normalization_span, ">= 0");
   IRONKIT_CHECK_OPTION(min_blob_relief >= 0, "region.min_blob_relief", min_blob_relief, ">= 0");
+  IRONKIT_CHECK_OPTION(edge_band_m >= 0 && edge_band_m <= 1, "region.edge_band_m", edge_band_m, "in [0, 1] m");
+  IRONKIT_CHECK_OPTION(max_edge_fraction > 0 && max_edge_fraction <= 1, "region.max_edge_fraction",
+                       max_edge_fraction, "in (0, 1]");
   IRONKIT_CHECK_OPTION(noise_factor >= 0 && std::isfinite(noise_factor), "region.noise_factor", noise_factor, ">= 0 (0 = fixed thresholds)");
   IRONKIT_CHECK_OPTION(min_blob_area_m2 >= 0, "region.min_blob_area_m2", min_blob_area_m2, ">= 0");
 }
@@ -112,6 +115,32 @@ int ApplyReliefGate(cv::Mat& region, const cv::Mat& relief, double min_relief) {
   return kept;
 }
 
+int ApplyEdgeBandGate(cv::Mat& region, const cv::Mat& inner_mask, double band_px, double max_fraction) {
+  // Distance of each inner-mask pixel to the nearest pixel outside it (the image border counts
+  // as outside).
+  cv::Mat padded, dist;
+  cv::copyMakeBorder(inner_mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::distanceTransform(padded, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  cv::Mat labels;
+  const int n = cv::connectedComponents(region, labels, 8, CV_32S);
+  std::vector<int> size(n, 0), at_edge(n, 0);
+  for (int r = 0; r < labels.rows; ++r)
+    for (int c = 0; c < labels.cols; ++c) {
+      const int l = labels.at<int>(r, c);
+      if (l == 0) continue;
+      ++size[l];
+      if (dist.at<float>(r + 1, c + 1) <= band_px) ++at_edge[l];
+    }
+  int kept = 0;
+  std::vector<char> keep(n, 0);
+  for (int l = 1; l < n; ++l)
+    if (at_edge[l] < max_fraction * size[l]) keep[l] = 1, ++kept;
+  for (int r = 0; r < labels.rows; ++r)
+    for (int c = 0; c < labels.cols; ++c)
+      if (!keep[labels.at<int>(r, c)]) region.at<std::uint8_t>(r, c) = 0;
+  return kept;
+}
+
 cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
                       const cv::Mat& relief, double pixel_size, const RegionOptions& options, int* blobs) {
   const int min_pixels =
@@ -120,6 +149,8 @@ cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double l
   cv::Mat region = ThresholdRegion(values, inner_mask, lower, upper, std::max(1, min_pixels), &kept);
   if (options.min_blob_relief > 0 && !relief.empty() && kept > 0)
     kept = ApplyReliefGate(region, relief, options.min_blob_relief);
+  if (options.edge_band_m > 0 && pixel_size > 0 && kept > 0)
+    kept = ApplyEdgeBandGate(region, inner_mask, options.edge_band_m / pixel_size, options.max_edge_fraction);
   if (blobs) *blobs = kept;
   return region;
 }

@@ -35,11 +35,16 @@ Region ExtractWrinkleRegion(const cv::Mat& values, const cv::Mat& mask, double p
 // RegionOptions::min_blob_relief.
 int ApplyReliefGate(cv::Mat& region, const cv::Mat& relief, double min_relief);
 
+// Removes the blobs of `region` (in place) with at least max_fraction of their pixels within
+// band_px of inner_mask's border; returns the blobs kept. See RegionOptions::edge_band_m.
+int ApplyEdgeBandGate(cv::Mat& region, const cv::Mat& inner_mask, double band_px, double max_fraction);
+
 // The one region stage of every detector, used by RunPerception and by the threshold sweep
 // (eval/sweep.h) so both make the same region: pixels of inner_mask with lower < v < upper,
 // blobs below options.min_blob_area_m2 removed, then the shared no-wrinkle decision (blobs
 // whose relief peak is below options.min_blob_relief dropped; skipped when it is 0 or relief
-// is empty). A detector with its own region stage passes its 0/1 image with (0.5, 2).
+// is empty), then the edge-band gate (blobs along the garment's outline dropped; skipped when
+// options.edge_band_m is 0). A detector with its own region stage passes its 0/1 image with (0.5, 2).
 // Returns CV_8U 0/255; *blobs = the blobs kept.
 cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
                       const cv::Mat& relief, double pixel_size, const RegionOptions& options,
