@@ -144,6 +144,36 @@ TEST_F(CliFrames, BadFramesGetOneLineNamingTheFile) {
   EXPECT_NE(k.err.find(Path("f.intrinsics.json") + ": missing field \"cy\""), std::string::npos) << k.err;
 }
 
+// A plain depth PNG without intrinsics (as CloPeMa's): init with --intrinsics default copies it
+// in as NAME.depth.png (a folder lists frames by that name) and records "intrinsics": "default",
+// which check, perceive and label then read from dataset.json.
+TEST_F(CliFrames, InitTakesAPlainDepthImageAndRecordsItsIntrinsics) {
+  cv::Mat depth(480, 640, CV_16U, cv::Scalar(1000));              // a table 1 m away
+  depth(cv::Rect(220, 160, 200, 150)).setTo(cv::Scalar(990));     // a 1 cm thick cloth on it
+  fs::create_directories(Path("raw"));
+  ironkit::WriteImage(Path("raw/shot7.png"), depth);
+  const RunResult init = RunIk("dataset init " + Path("ds") + " " + Path("raw/shot7.png") + " --intrinsics default", dir_);
+  ASSERT_EQ(init.exit_code, 0) << init.out << init.err;
+  EXPECT_TRUE(fs::exists(Path("ds/shot7.depth.png"))) << init.out;
+  nlohmann::json j;
+  std::ifstream(Path("ds/dataset.json")) >> j;
+  EXPECT_EQ(j["intrinsics"], "default") << j.dump();
+  EXPECT_EQ(j["scans"][0]["file"], "shot7.depth.png") << j.dump();
+
+  const RunResult check = RunIk("dataset check " + Path("ds"), dir_);
+  EXPECT_EQ(check.exit_code, 1);  // no labels yet: the one problem
+  EXPECT_EQ(Lines(check.out), 1) << check.out;
+  EXPECT_NE(check.out.find("shot7.depth.png: no labels"), std::string::npos) << check.out << check.err;
+
+  const RunResult perceive = RunIk("perceive " + Path("ds/shot7.depth.png") + " -q -o " + Path("out"), dir_);
+  EXPECT_TRUE(perceive.exit_code == 0 || perceive.exit_code == 4) << perceive.err;
+  nlohmann::json result;
+  std::ifstream(Path("out/result.json")) >> result;
+  ASSERT_TRUE(result.contains("frame")) << perceive.err;
+  EXPECT_EQ(result["frame"]["intrinsics"], "default");
+  EXPECT_EQ(result["frame"]["width"], 640);
+}
+
 std::string SharedDir() {
   const char* env = std::getenv("IRONKIT_SHARED_DIR");
   return env ? env : IRONKIT_SHARED_DIR;

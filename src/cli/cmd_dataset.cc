@@ -141,13 +141,20 @@ int Init(const std::string& dir, std::vector<std::string> scans, const DepthFram
     fs::path scan(given);
     if (!fs::exists(scan)) throw FileError(given, "no such file");
     if (IsDepthFramePath(given)) scan = ResolveFramePaths(given).depth;
-    // Scans outside DIR are copied in with their sidecars (a dataset is one folder).
-    if (fs::weakly_canonical(scan.parent_path()) != fs::weakly_canonical(dir)) {
+    // Scans outside DIR are copied in with their sidecars (a dataset is one folder). A plain
+    // depth image (e.g. CloPeMa's cloD01158.png) becomes NAME.depth.png: a folder lists frames
+    // by that name.
+    const bool plain_image = IsDepthFramePath(scan.string()) && !IsDepthFrameFile(scan.string());
+    const fs::path depth_name =
+        plain_image ? fs::path(ScanName(scan.string()) + ".depth" + scan.extension().string()) : scan.filename();
+    if (plain_image || fs::weakly_canonical(scan.parent_path()) != fs::weakly_canonical(dir)) {
       for (const fs::path& f : ScanFiles(scan)) {
-        fs::copy_file(f, fs::path(dir) / f.filename(), fs::copy_options::overwrite_existing);
-        std::printf("copied %s -> %s\n", f.string().c_str(), (fs::path(dir) / f.filename()).string().c_str());
+        const fs::path target = fs::path(dir) / (f == scan ? depth_name : f.filename());
+        if (fs::exists(target) && fs::equivalent(f, target)) continue;
+        fs::copy_file(f, target, fs::copy_options::overwrite_existing);
+        std::printf("copied %s -> %s\n", f.string().c_str(), target.string().c_str());
       }
-      scan = fs::path(dir) / scan.filename();
+      scan = fs::path(dir) / depth_name;
     }
     DepthFrameOptions read = frame;
     if (read.intrinsics.empty() && IsDepthFramePath(scan.string()) && !fs::exists(ResolveFramePaths(scan.string()).intrinsics))

@@ -18,18 +18,23 @@ void AddFrameOptions(CLI::App& app, DepthFrameOptions& frame) {
       ->check(CLI::PositiveNumber);
 }
 
-Scan ReadScanInput(const std::string& path, const DepthFrameOptions& frame) {
-  if (!IsDepthFramePath(path) || !frame.intrinsics.empty()) return ReadScan(path, frame);
+DepthFrameOptions EffectiveFrameOptions(const std::string& path, const DepthFrameOptions& frame) {
+  if (!IsDepthFramePath(path) || !frame.intrinsics.empty()) return frame;
   std::error_code ec;
   const std::filesystem::path manifest = std::filesystem::path(path).parent_path() / "dataset.json";
-  if (!std::filesystem::exists(manifest, ec)) return ReadScan(path, frame);
+  if (!std::filesystem::exists(manifest, ec)) return frame;
   DepthFrameOptions from_dataset = eval::ReadDataset(path).scans.front().frame;
   if (frame.depth_scale > 0) from_dataset.depth_scale = frame.depth_scale;
-  return ReadScan(path, from_dataset);
+  return from_dataset;
 }
 
-nlohmann::json FrameJson(const std::string& path, const Scan& scan, const DepthFrameOptions& frame) {
+Scan ReadScanInput(const std::string& path, const DepthFrameOptions& frame) {
+  return ReadScan(path, EffectiveFrameOptions(path, frame));
+}
+
+nlohmann::json FrameJson(const std::string& path, const Scan& scan, const DepthFrameOptions& given) {
   if (!IsDepthFramePath(path)) return nlohmann::json::object();
+  const DepthFrameOptions frame = EffectiveFrameOptions(path, given);
   std::string intrinsics = frame.intrinsics;
   if (intrinsics.empty()) intrinsics = ResolveFramePaths(path).intrinsics;
   if (intrinsics != "default") intrinsics = std::filesystem::absolute(intrinsics).lexically_normal().string();
