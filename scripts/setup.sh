@@ -3,7 +3,8 @@
 #   scripts/setup.sh main   install packages, build, regenerate the evaluation report on the
 #                           bundled dataset (reports/paper10/)
 #   scripts/setup.sh test   install packages, build, run the whole test suite (ctest, then
-#                           pytest on tests/python); fails when either fails
+#                           pytest on tests/python, then the io and eval tests under ASan + UBSan
+#                           with scripts/sanitize.sh); fails when any of them fails
 # Both make `/usr/bin/python3 -c "import ironkit"` work: a .pth file in the interpreter's
 # site-packages names the build's python/ folder (rebuild to update; delete the file to undo).
 # Run as root on a fresh Debian 12 machine (packages come from scripts/install-deps.sh only).
@@ -35,6 +36,8 @@ else
   pytest_rc=0
   IRONKIT_BUILD_DIR="$(cd "$BUILD_DIR" && pwd)" /usr/bin/python3 -m pytest -q -p no:cacheprovider tests/python \
     || pytest_rc=$?
-  echo "ctest exit $ctest_rc, pytest exit $pytest_rc"
-  [ "$ctest_rc" -eq 0 ] && [ "$pytest_rc" -eq 0 ]
+  sanitize_rc=0
+  IRONKIT_BUILD_DIR="$BUILD_DIR" bash scripts/sanitize.sh || sanitize_rc=$?   # io + eval tests, ASan + UBSan
+  echo "ctest exit $ctest_rc, pytest exit $pytest_rc, sanitize exit $sanitize_rc"
+  [ "$ctest_rc" -eq 0 ] && [ "$pytest_rc" -eq 0 ] && [ "$sanitize_rc" -eq 0 ]
 fi
