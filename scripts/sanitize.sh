@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ASan + UBSan run of the reader and evaluation tests (issue 13). Turns on
 # IRONKIT_SANITIZE_TESTS in the ordinary build directory: io and eval (and their tests) are
-# compiled once more with -fsanitize=address,undefined as *_asan targets (~20 files; nothing
+# compiled once more with -fsanitize=address,undefined as *_asan targets (~25 steps; nothing
 # else is rebuilt), then the asan.* tests run (label `sanitize`). Any sanitizer report fails
 # the test that triggered it.
 #   scripts/sanitize.sh     (after scripts/setup.sh, or any configured build; IRONKIT_BUILD_DIR)
@@ -14,4 +14,6 @@ cmake -S . -B "$BUILD_DIR" -DIRONKIT_SANITIZE_TESTS=ON >/dev/null
 trap 'cmake -S . -B "$BUILD_DIR" -DIRONKIT_SANITIZE_TESTS=OFF >/dev/null' EXIT
 cmake --build "$BUILD_DIR" -j"$JOBS" --target ironkit_io_tests_asan ironkit_eval_tests_asan
 export DISPLAY=
-ctest --test-dir "$BUILD_DIR" -L '^sanitize$' --output-on-failure -j"$JOBS"
+# EvalResumeCli only drives the ordinary (unsanitized) ironkit binary through std::system; its
+# library-level counterparts (ResultsLog.*) run here, so it is left to the ordinary ctest.
+ctest --test-dir "$BUILD_DIR" -L '^sanitize$' -E '^asan[.]EvalResumeCli[.]' --output-on-failure -j"$JOBS"

@@ -134,7 +134,7 @@ far = [((3e38, 3e38, 3e38) + v[3:]) if k % 100 == 0 else v for k, v in enumerate
 descriptor("descriptor_1e38_outliers_ok", write("val/far.ply", ply(far)), rc=(0,))
 nan = [((float("nan"),) + v[1:]) for v in small]
 descriptor("descriptor_all_nan", write("val/all_nan.ply", ply(nan)))
-big = [((v[0] * 1e7,) + v[1:]) for v in small]
+big = [((v[0] + 1.0) * 2e6,) + v[1:] for v in small]  # every x beyond 1e6 m (x >= 2e6)
 perceive("perceive_all_beyond_1e6m", write("val/all_far.ply", ply(big)))
 
 

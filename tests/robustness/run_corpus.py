@@ -9,9 +9,9 @@ line ("[...]"), naming the file when the case has one, valid UTF-8 without contr
 peak resident memory <= 2 x the file size + ALLOWANCE_MB; wall time under the hard limit.
 The process runs under an address-space limit (RLIMIT_AS) as a safety net against a runaway
 allocation taking the machine down. Exit status 0 when every case passes."""
+import concurrent.futures
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -30,22 +30,19 @@ if "--make" in only:  # (re)generate the corpus first
 cases = json.load(open(os.path.join(corpus, "cases.json")))
 
 
-def limit():
-    resource.setrlimit(resource.RLIMIT_AS, (AS_LIMIT, AS_LIMIT))
+# The limit is set by a shell that then execs ironkit (same pid, so wait4 still measures
+# ironkit): preexec_fn is not safe with the worker threads below.
+LIMITED = ["/bin/sh", "-c", 'ulimit -v %d && exec "$@"' % (AS_LIMIT // 1024), "sh"]
 
 
-failures = []
-worst_wall = 0.0
-peak = 0.0
-for c in cases:
-    if only and not any(o in c["name"] for o in only):
-        continue
+def run_case(c):
+    """Runs one case; returns (problems, printed line, wall s, peak resident MB)."""
     args = [a.replace("{dir}", corpus) for a in c["args"]]
     t0 = time.time()
     with tempfile.TemporaryFile() as errf:
-        p = subprocess.Popen([binary] + args, stdout=subprocess.DEVNULL, stderr=errf, stdin=subprocess.DEVNULL,
-                             preexec_fn=limit, env=dict(os.environ, DISPLAY=""))
-        # wait4 gives this child's own peak resident memory.
+        p = subprocess.Popen(LIMITED + [binary] + args, stdout=subprocess.DEVNULL, stderr=errf,
+                             stdin=subprocess.DEVNULL, env=dict(os.environ, DISPLAY=""))
+        # wait4 on this pid gives this child's own peak resident memory (safe from several threads).
         while True:
             pid, status, usage = os.wait4(p.pid, os.WNOHANG)
             if pid:
@@ -59,7 +56,6 @@ for c in cases:
         errf.seek(0)
         err = errf.read()
     wall = time.time() - t0
-    worst_wall = max(worst_wall, wall)
     rss_mb = usage.ru_maxrss / 1024.0
     rc = p.returncode
     problems = []
@@ -87,10 +83,21 @@ for c in cases:
     bound = 2 * size_mb + ALLOWANCE_MB
     if rss_mb > bound:
         problems.append("peak memory %.0f MB > %.0f MB (2 x file + %d MB)" % (rss_mb, bound, ALLOWANCE_MB))
-    peak = max(peak, rss_mb)
     first = lines[0] if lines else ""
-    print("%-4s %-40s rc=%-3s %5.2fs %4.0fMB | %s" % ("FAIL" if problems else "ok", c["name"][:40], rc, wall, rss_mb,
-                                                  first[:150]))
+    line = "%-4s %-40s rc=%-3s %5.2fs %4.0fMB | %s" % ("FAIL" if problems else "ok", c["name"][:40], rc, wall, rss_mb,
+                                                     first[:150])
+    return problems, line, wall, rss_mb
+
+
+selected = [c for c in cases if not only or any(o in c["name"] for o in only)]
+# Cases are independent processes: run JOBS at a time (default 2; IRONKIT_CORPUS_JOBS), report in order.
+with concurrent.futures.ThreadPoolExecutor(max(1, int(os.environ.get("IRONKIT_CORPUS_JOBS", 2)))) as pool:
+    results = list(pool.map(run_case, selected))
+failures = []
+worst_wall = max([r[2] for r in results], default=0.0)
+peak = max([r[3] for r in results], default=0.0)
+for c, (problems, line, _, _) in zip(selected, results):
+    print(line)
     if problems:
         failures.append((c["name"], problems))
 
@@ -98,6 +105,5 @@ print("peak resident memory of a case: %.0f MB (bound: 2 x file size + %d MB); s
       % (peak, ALLOWANCE_MB, worst_wall))
 for name, problems in failures:
     print("FAILED %s: %s" % (name, "; ".join(problems)))
-print("%d cases, %d failed" % (len(cases) if not only else sum(1 for c in cases if any(o in c["name"] for o in only)),
-                               len(failures)))
+print("%d cases, %d failed" % (len(selected), len(failures)))
 sys.exit(1 if failures else 0)
