@@ -70,26 +70,44 @@ endif()
 
 # Sanitizer run of the reader and evaluation tests (issue 13; scripts/sanitize.sh turns it on):
 # io and eval compiled a second time with ASan + UBSan into *_asan libraries and test binaries
-# in this same build directory, linked against the ordinary perception/core libraries, so a
-# sanitizer build costs ~20 extra compilations instead of a second full build. Tests appear
-# as asan.<Suite>.<Test> with the label `sanitize`.
+# in this same build directory, linked against the ordinary core/perception libraries, so a
+# sanitizer build costs ~25 extra steps instead of a second full build. The copies take their
+# sources, include directories, definitions and link libraries from ironkit_io / ironkit_eval
+# themselves, so they follow those libraries' CMakeLists (the image module stays the ordinary
+# one, opened at run time). Tests appear as asan.<Suite>.<Test> with the label `sanitize`.
 option(IRONKIT_SANITIZE_TESTS "build asan.* copies of the io and eval tests (ASan + UBSan)" OFF)
 if(IRONKIT_SANITIZE_TESTS AND TARGET ironkit_eval)
   set(_san -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-  file(GLOB _io_src CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/io/*.cc)
-  add_library(ironkit_io_asan STATIC ${_io_src})
-  target_link_libraries(ironkit_io_asan PUBLIC ironkit_core ${OpenCV_LIBS}
-    PRIVATE ironkit_warnings OpenImageIO::OpenImageIO ${PCL_LIBRARIES})
-  target_include_directories(ironkit_io_asan SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} PRIVATE ${PCL_INCLUDE_DIRS})
-  file(GLOB _eval_src CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/eval/*.cc)
-  add_library(ironkit_eval_asan STATIC ${_eval_src})
-  target_include_directories(ironkit_eval_asan PUBLIC ${PROJECT_SOURCE_DIR})
-  target_include_directories(ironkit_eval_asan SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(ironkit_eval_asan PUBLIC ironkit_io_asan ironkit_perception ${OpenCV_LIBS}
-    PRIVATE ironkit_warnings nlohmann_json::nlohmann_json)
-  foreach(_lib ironkit_io_asan ironkit_eval_asan)
-    target_compile_options(${_lib} PRIVATE ${_san})
-    target_link_options(${_lib} INTERFACE -fsanitize=address,undefined)
+  foreach(_lib io eval)
+    set(_orig ironkit_${_lib})
+    get_target_property(_dir ${_orig} SOURCE_DIR)
+    get_target_property(_sources ${_orig} SOURCES)
+    set(_abs)
+    foreach(_s IN LISTS _sources)
+      if(NOT IS_ABSOLUTE "${_s}")
+        set(_s "${_dir}/${_s}")
+      endif()
+      list(APPEND _abs "${_s}")
+    endforeach()
+    add_library(${_orig}_asan STATIC ${_abs})
+    foreach(_prop INCLUDE_DIRECTORIES COMPILE_DEFINITIONS COMPILE_OPTIONS INTERFACE_INCLUDE_DIRECTORIES
+                  INTERFACE_SYSTEM_INCLUDE_DIRECTORIES INTERFACE_COMPILE_DEFINITIONS)
+      get_target_property(_v ${_orig} ${_prop})
+      if(_v)
+        set_property(TARGET ${_orig}_asan PROPERTY ${_prop} "${_v}")
+      endif()
+    endforeach()
+    # Link what the original links (private ones as well: a static library passes them on),
+    # with the sanitized io in place of the ordinary one.
+    get_target_property(_links ${_orig} LINK_LIBRARIES)
+    list(TRANSFORM _links REPLACE "^ironkit_io$" "ironkit_io_asan")
+    target_link_libraries(${_orig}_asan PUBLIC ${_links})
+    get_target_property(_deps ${_orig} MANUALLY_ADDED_DEPENDENCIES)
+    if(_deps)
+      add_dependencies(${_orig}_asan ${_deps})
+    endif()
+    target_compile_options(${_orig}_asan PRIVATE ${_san})
+    target_link_options(${_orig}_asan INTERFACE -fsanitize=address,undefined)
   endforeach()
   foreach(_module io eval)
     file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_module}_*_test.cc)

@@ -17,7 +17,7 @@ import sys
 import tempfile
 import time
 
-ALLOWANCE_MB = 320   # resident after start-up (VTK, PCL, OpenCV, OIIO libraries) measured 240 MB
+ALLOWANCE_MB = 128   # fixed allowance; measured peak of any case 48 MB (heavy libraries are opened on use)
 WALL_LIMIT_S = float(os.environ.get("IRONKIT_CORPUS_WALL_S", 30))  # hard limit (target < 5 s; slack for a loaded CI machine)
 AS_LIMIT = 6 << 30   # address space: catches gigabyte allocations before they succeed
 
