@@ -1,5 +1,6 @@
 #include "perception/region.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -95,6 +96,17 @@ cv::Mat ThresholdRegion(const cv::Mat& normalized, const cv::Mat& inner_mask, do
   return region;
 }
 
+namespace {
+// Clears the pixels of the components of `labels` (connectedComponents of region) whose keep
+// flag is 0 (label 0, the background, stays 0); returns the components kept.
+int KeepComponents(cv::Mat& region, const cv::Mat& labels, const std::vector<char>& keep) {
+  for (int r = 0; r < labels.rows; ++r)
+    for (int c = 0; c < labels.cols; ++c)
+      if (!keep[labels.at<int>(r, c)]) region.at<std::uint8_t>(r, c) = 0;
+  return static_cast<int>(std::count(keep.begin() + 1, keep.end(), 1));
+}
+}  // namespace
+
 int ApplyReliefGate(cv::Mat& region, const cv::Mat& relief, double min_relief) {
   cv::Mat labels;
   const int n = cv::connectedComponents(region, labels, 8, CV_32S);
@@ -105,14 +117,9 @@ int ApplyReliefGate(cv::Mat& region, const cv::Mat& relief, double min_relief) {
       const float v = relief.at<float>(r, c);
       if (l > 0 && std::isfinite(v)) peak[l] = std::max(peak[l], v);
     }
-  int kept = 0;
   std::vector<char> keep(n, 0);
-  for (int l = 1; l < n; ++l)
-    if (peak[l] >= min_relief) keep[l] = 1, ++kept;
-  for (int r = 0; r < labels.rows; ++r)
-    for (int c = 0; c < labels.cols; ++c)
-      if (!keep[labels.at<int>(r, c)]) region.at<std::uint8_t>(r, c) = 0;
-  return kept;
+  for (int l = 1; l < n; ++l) keep[l] = peak[l] >= min_relief;
+  return KeepComponents(region, labels, keep);
 }
 
 int ApplyEdgeBandGate(cv::Mat& region, const cv::Mat& inner_mask, double band_px, double max_fraction) {
@@ -131,14 +138,9 @@ int ApplyEdgeBandGate(cv::Mat& region, const cv::Mat& inner_mask, double band_px
       ++size[l];
       if (dist.at<float>(r + 1, c + 1) <= band_px) ++at_edge[l];
     }
-  int kept = 0;
   std::vector<char> keep(n, 0);
-  for (int l = 1; l < n; ++l)
-    if (at_edge[l] < max_fraction * size[l]) keep[l] = 1, ++kept;
-  for (int r = 0; r < labels.rows; ++r)
-    for (int c = 0; c < labels.cols; ++c)
-      if (!keep[labels.at<int>(r, c)]) region.at<std::uint8_t>(r, c) = 0;
-  return kept;
+  for (int l = 1; l < n; ++l) keep[l] = at_edge[l] < max_fraction * size[l];
+  return KeepComponents(region, labels, keep);
 }
 
 cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
