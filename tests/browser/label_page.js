@@ -83,6 +83,14 @@ function check(ok, what) {
     await page.click("#save");
     for (let t = 0; t < 100 && !fs.existsSync(target); ++t) await new Promise((r) => setTimeout(r, 100));
     check(fs.existsSync(target), `save downloaded ${target}`);
+    // The file appears before the browser has finished writing it (seen under load: a
+    // truncated PNG failed to decode): wait until its size holds still.
+    for (let t = 0, last = -1; t < 50; ++t) {
+      const size = fs.statSync(target).size;
+      if (size > 0 && size === last) break;
+      last = size;
+      await new Promise((r) => setTimeout(r, 100));
+    }
     const png = fs.readFileSync(target);
     // Decode it in the browser (an <img> from a data URI, not the page's encoder).
     const decoded = await page.evaluate(async (b64, w, h) => {
