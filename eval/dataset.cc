@@ -162,6 +162,10 @@ Dataset ReadDataset(const std::string& path) {
 
 void LabelOptions::Check() const {
   IRONKIT_CHECK_OPTION(!field.empty(), "LabelOptions.field", "\"\"", "a property name");
+  // The readers keep x, y, z as the points (vertices dropped as NaN/far have none), never as
+  // a per-vertex property, so a label field of that name could only report "no labels".
+  IRONKIT_CHECK_OPTION(field != "x" && field != "y" && field != "z", "LabelOptions.field", "\"" + field + "\"",
+                       "a label property, not a coordinate");
   IRONKIT_CHECK_OPTION(png_max_height > png_min_height, "LabelOptions.png_max_height",
                        png_max_height, "> png_min_height");
 }

@@ -267,6 +267,19 @@ TEST_F(ScanIo, PcdBinaryCompressedInAnyFieldOrder) {
   ExpectFileError("cut.pcd", "compressed size");
   Write("backref.pcd", head + sizes(3, static_cast<std::uint32_t>(soa.size())) + "\xe0\xff\xff" + payload);
   ExpectFileError("backref.pcd", "corrupt");
+  // PCL's zero padding after the payload is read; anything else there is an error.
+  Write("padded.pcd", head + sizes(static_cast<std::uint32_t>(payload.size()), static_cast<std::uint32_t>(soa.size())) +
+                          payload + std::string(4000, '\0'));
+  EXPECT_EQ(ReadScan(Path("padded.pcd")).size(), static_cast<std::size_t>(n));
+  Write("junk.pcd", head + sizes(static_cast<std::uint32_t>(payload.size()), static_cast<std::uint32_t>(soa.size())) +
+                        payload + std::string(10, '\0') + "junk");
+  ExpectFileError("junk.pcd", "data after the compressed payload");
+  // A header that agrees with a 4 GB uncompressed size over a 100-byte payload: the stream is
+  // decoded without writing first, so nothing near 4 GB is allocated (checked by the corpus).
+  const std::uint32_t lie_n = 0xFFFFFFF0u / 16;
+  Write("lie.pcd", PcdHeader("rgb x y z", "binary_compressed", static_cast<int>(lie_n), "U F F F") +
+                       sizes(100, lie_n * 16) + "\x1f" + std::string(99, '\0'));
+  ExpectFileError("lie.pcd", "corrupt");
 }
 
 TEST_F(ScanIo, PcdSizesAreCheckedBeforeAllocating) {

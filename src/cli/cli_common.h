@@ -6,10 +6,12 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "core/log.h"
+#include "core/text.h"
 #include "core/threads.h"
 
 namespace ironkit::cli {
@@ -35,6 +37,15 @@ inline CLI::Validator FiniteRange(double lo, double hi) {
       "FINITE in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]");
 }
 
+// What a command returns when CLI11's parse throws: 0 after --help (printed by CLI11), else
+// 2 after one line "ironkit CMD: problem (see --help)" on stderr (the app's name is the
+// command; bytes that are not UTF-8 escaped).
+inline int ExitForParseError(CLI::App& app, const CLI::ParseError& e) {
+  if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e) == 0 ? 0 : 2;
+  std::fprintf(stderr, "%s: %s (see --help)\n", app.get_name().c_str(), EscapeInvalidUtf8(e.what(), true).c_str());
+  return 2;
+}
+
 // Returns -1 when the command should run, else the exit code to return (0 after --help,
 // 2 after a usage error). The flags are read after parsing (they are bound to app options).
 inline int ParseCommandLine(CLI::App& app, int argc, char** argv, const bool& quiet, const bool& progress,
@@ -42,7 +53,7 @@ inline int ParseCommandLine(CLI::App& app, int argc, char** argv, const bool& qu
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return ExitForParseError(app, e);
   }
   if (quiet) log::SetLevel(log::Level::kQuiet);
   if (progress) log::SetProgress(true);

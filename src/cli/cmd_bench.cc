@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli/cli_common.h"
 #include "cli/commands.h"
 #include "core/check.h"
 #include "core/log.h"
@@ -112,7 +113,10 @@ int RunBench(int argc, char** argv) {
   NormalOptions normal_options;
   WildOptions wild_options;
   app.add_option("SCAN", scan_path, "input scan (.ply, .pcd); all its points are used");
-  app.add_option("--dense", dense, "no SCAN: generate a wavy sheet of this many points");
+  // Bounded: the sheet and its neighbour grid are allocated from this count (an unbounded one
+  // was a bare std::bad_alloc); 1e7 is ten times the dense scene.
+  app.add_option("--dense", dense, "no SCAN: generate a wavy sheet of this many points (at most 1e7)")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{10000000}));
   app.add_option("--threads", threads, "worker threads for every stage (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--reference", reference, "also run the PCL way and compare (slow: minutes on 1M points)");
@@ -137,7 +141,7 @@ int RunBench(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return ExitForParseError(app, e);
   }
   if (scan_path.empty() == (dense == 0)) {
     std::fprintf(stderr, "ironkit bench: give either SCAN or --dense N (see --help)\n");

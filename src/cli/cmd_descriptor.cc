@@ -77,7 +77,7 @@ int RunDescriptor(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return ExitForParseError(app, e);
   }
   if (threads > 0) SetDefaultThreads(threads);
   if (progress) log::SetProgress(true);

@@ -117,7 +117,7 @@ int RunSynth(int argc, char** argv) {
   app.add_option("--points", options.points,
                  "sample about N points directly on the scene surfaces instead of scanning "
                  "(dense benchmark scenes, e.g. 250000 or 1000000)");
-  app.add_option("--voxel", options.voxel, "TSDF voxel size in m (default 0.0025: ~100k vertices)");
+  app.add_option("--voxel", options.voxel, "TSDF voxel size in m (default or 0: the preset's, 0.0025 for most: ~100k vertices)");
   app.add_option("--up-axis", options.up_axis,
                  "record the up axis in dataset.json: plan (the preset's plan: household scans mix), "
                  "record, omit")

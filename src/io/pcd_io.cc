@@ -70,19 +70,21 @@ bool StoreValue(const Field& f, const std::string& token, unsigned char* p) {
 }
 
 // LZF decompression (the format of PCL's binary_compressed), bounds-checked on both sides.
-// Returns the number of bytes written, or 0 when the stream is malformed or does not fit.
+// Returns the number of bytes decoded, or 0 when the stream is malformed or does not fit in
+// out_len. With out == nullptr nothing is written: a dry run over the same checks (every back
+// reference within what is decoded so far), so a header's uncompressed size can be confirmed
+// before that many bytes are allocated.
 std::size_t LzfDecompress(const unsigned char* in, std::size_t in_len, unsigned char* out, std::size_t out_len) {
   const unsigned char* ip = in;
   const unsigned char* const in_end = in + in_len;
-  unsigned char* op = out;
-  unsigned char* const out_end = out + out_len;
+  std::size_t done = 0;  // bytes decoded
   while (ip < in_end) {
     std::size_t ctrl = *ip++;
     if (ctrl < 32) {  // literal run of ctrl + 1 bytes
       const std::size_t len = ctrl + 1;
-      if (static_cast<std::size_t>(in_end - ip) < len || static_cast<std::size_t>(out_end - op) < len) return 0;
-      std::memcpy(op, ip, len);
-      op += len;
+      if (static_cast<std::size_t>(in_end - ip) < len || out_len - done < len) return 0;
+      if (out) std::memcpy(out + done, ip, len);
+      done += len;
       ip += len;
     } else {  // back reference
       std::size_t len = ctrl >> 5;
@@ -93,12 +95,13 @@ std::size_t LzfDecompress(const unsigned char* in, std::size_t in_len, unsigned 
       if (ip >= in_end) return 0;
       const std::size_t back = ((ctrl & 0x1f) << 8) + *ip++ + 1;
       len += 2;
-      if (back > static_cast<std::size_t>(op - out) || static_cast<std::size_t>(out_end - op) < len) return 0;
-      const unsigned char* ref = op - back;
-      for (std::size_t k = 0; k < len; ++k) *op++ = *ref++;  // may overlap
+      if (back > done || out_len - done < len) return 0;
+      if (out)
+        for (std::size_t k = 0; k < len; ++k) out[done + k] = out[done - back + k];  // may overlap
+      done += len;
     }
   }
-  return static_cast<std::size_t>(op - out);
+  return done;
 }
 
 std::vector<std::string> Tokens(const std::string& line) {
@@ -243,10 +246,21 @@ Scan ReadPcd(const std::string& path) {
     if (csize == 0 || csize > left - 8)
       throw FileError(path, "truncated or malformed PCD: compressed size " + std::to_string(csize) + ", " +
                                 std::to_string(left - 8) + " bytes follow");
+    // Decode once without writing, so a lying uncompressed size allocates nothing.
+    const auto corrupt = [&] {
+      return FileError(path, "corrupt binary_compressed data (LZF stream does not decompress to " +
+                                 std::to_string(usize) + " bytes)");
+    };
+    if (LzfDecompress(body + 8, csize, nullptr, usize) != usize) throw corrupt();
+    // PCL pads the file with zero bytes after the payload; anything else there is data the
+    // header does not account for (a wrong compressed size, or two files run together).
+    const unsigned char* const tail = body + 8 + csize;
+    const std::size_t tail_size = left - 8 - csize;
+    if (std::any_of(tail, tail + tail_size, [](unsigned char b) { return b != 0; }))
+      throw FileError(path, "data after the compressed payload: " + std::to_string(tail_size) +
+                                " bytes follow its " + std::to_string(csize) + " bytes and not all are zero padding");
     std::vector<unsigned char> soa(usize);
-    const std::size_t got = LzfDecompress(body + 8, csize, soa.data(), soa.size());
-    if (got != usize)
-      throw FileError(path, "corrupt binary_compressed data (LZF stream does not decompress to " + std::to_string(usize) + " bytes)");
+    if (LzfDecompress(body + 8, csize, soa.data(), soa.size()) != usize) throw corrupt();
     // Field-major (each field's values for all points, in FIELDS order) -> point-major.
     owned.resize(n * step);
     std::size_t src = 0;

@@ -200,6 +200,14 @@ descriptor("pcd_compressed_csize_huge", write("pcd/c_csize_huge.pcd", pcd_compre
 descriptor("pcd_compressed_csize_0", write("pcd/c_csize0.pcd", pcd_compressed(pv, csize=0)))
 descriptor("pcd_compressed_height_halved", write("pcd/c_height_half.pcd",
            cgood.replace(b"HEIGHT 1\n", b"HEIGHT 1\n").replace(b"WIDTH 300", b"WIDTH 150").replace(b"POINTS 300", b"POINTS 150")))
+# A header whose WIDTH agrees with a 4 GB uncompressed size, over a 100-byte payload: found
+# by decoding without writing before anything is allocated.
+lie_n = 0xFFFFFFF0 // 16
+descriptor("pcd_compressed_usize_4gb_consistent_header", write("pcd/c_usize_lie.pcd",
+           pcd_compressed(pv[:1], width=lie_n, csize=100, usize=lie_n * 16).split(b"DATA binary_compressed\n")[0] +
+           b"DATA binary_compressed\n" + struct.pack("<II", 100, lie_n * 16) + b"\x1f" + b"\0" * 99))
+descriptor("pcd_compressed_zero_padding_ok", write("pcd/c_padded.pcd", cgood + b"\0" * 4000), rc=(0,))
+descriptor("pcd_compressed_trailing_junk", write("pcd/c_junk.pcd", cgood + b"\0" * 10 + b"junk"))
 descriptor("pcd_compressed_bad_backref", write("pcd/c_backref.pcd", cgood[:chl + 8] + b"\xe0\xff\xff" + cgood[chl + 11:]))
 descriptor("pcd_binary_width_2e31", write("pcd/b_width_huge.pcd", pcd_binary(pv, width=2 ** 31, points=2 ** 31)))
 descriptor("pcd_binary_width_height_overflow", write("pcd/b_wh_overflow.pcd",
@@ -249,6 +257,11 @@ for up in ["1,2,3,4", "1,2", "nan,0,1", "1e999,0,0", "0,0,0", "a,b,c", "1,2,3x"]
     case("up_" + up, ["perceive", good, "-o", "{dir}/out/up", "-q", "--up", up], None, (1, 2))
 case("threads_100000_ok", ["descriptor", good, "--out", "{dir}/out/t.f32", "--threads", "100000"], None, (0,))
 case("threads_overflow", ["perceive", good, "-o", "{dir}/out/t", "--threads", "99999999999"], None, (2,))
+case("bench_dense_4e9", ["bench", "--dense", "4000000000"], None, (2,))
+os.makedirs(path("eval_ds"), exist_ok=True)
+write("eval_ds/s.ply", ply(V))
+case("eval_label_field_x", ["eval", path("eval_ds"), "-o", "{dir}/out/eval_x", "-q", "--no-tune", "--no-figures",
+                            "--descriptors", "height", "--label-field", "x"], None, (1, 2))
 case("render_range_nan", ["render", good, "--figure", "wild3d", "-o", "{dir}/out/r.png", "--range", "nan,nan", "-q"],
      None, (1, 2))
 case("render_size_overflow", ["render", good, "--figure", "scene", "-o", "{dir}/out/r.png", "--size", "99999999999x2"],

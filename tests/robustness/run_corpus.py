@@ -5,7 +5,8 @@ Usage: run_corpus.py IRONKIT CORPUS_DIR [--make] [NAME_SUBSTRING ...]
 
 For each case it checks: the exit code is one of the allowed ones (1 error, 2 usage; 0 for
 the few valid inputs); no signal; on failure exactly one stderr line that is not a progress
-line ("[...]"), naming the file when the case has one, valid UTF-8 without control bytes;
+line ("[...]") or a warning, starting "ironkit COMMAND", naming the file when the case has
+one, valid UTF-8 without control bytes;
 peak resident memory <= 2 x the file size + ALLOWANCE_MB; wall time under the hard limit.
 The process runs under an address-space limit (RLIMIT_AS) as a safety net against a runaway
 allocation taking the machine down. Exit status 0 when every case passes."""
@@ -72,9 +73,11 @@ def run_case(c):
         problems.append("stderr is not valid UTF-8")
     lines = [l for l in text.splitlines() if l.strip() and not l.startswith("[") and not l.startswith("warning:")]
     if rc not in (0, None) and rc > 0:
-        # One line for errors; usage errors (2) may add CLI11's "Run with --help" hint.
-        if len(lines) != 1 and not (rc == 2 and len(lines) == 2):
+        # One line for errors and usage errors alike, "ironkit CMD: ...".
+        if len(lines) != 1:
             problems.append("%d message lines" % len(lines))
+        elif not lines[0].startswith("ironkit "):
+            problems.append("the message does not start with 'ironkit COMMAND:'")
         if lines and any(ord(ch) < 0x20 for ch in lines[0]):
             problems.append("control bytes in the message")
         if c["file"] and lines and c["file"] not in lines[0] and os.path.basename(c["file"]) not in lines[0]:
