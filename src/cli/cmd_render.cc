@@ -1,6 +1,7 @@
 // ironkit render: one figure, off-screen (VTK on OSMesa; no X display, no Xvfb).
 #include <CLI/CLI.hpp>
 
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +27,20 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+// -o is checked before anything is rendered: a wrong extension or a missing folder used to
+// fail only at the write, after the renderer had loaded and drawn (~350 MB, 1.5 s).
+void CheckImageOutput(const std::string& output) {
+  std::string ext = fs::path(output).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".tif" && ext != ".tiff" && ext != ".exr" &&
+      ext != ".bmp")
+    throw FileError(output, "the image format follows the extension: png, jpg, tif or exr (got '" + ext + "')");
+  const fs::path dir = fs::path(output).parent_path();
+  std::error_code ec;
+  if (!dir.empty() && !fs::is_directory(dir, ec))
+    throw FileError(output, "cannot write: " + dir.string() + " is not an existing folder");
+}
 
 json ReadJson(const std::string& file) {
   std::error_code ec;
@@ -148,6 +163,7 @@ int RunRender(int argc, char** argv) {
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
 
+  CheckImageOutput(output);
   render::FigureOptions options;
   ParseSize(size, &options);
   options.view = view == "top" ? render::View::kTop

@@ -268,6 +268,10 @@ case("render_size_overflow", ["render", good, "--figure", "scene", "-o", "{dir}/
      None, (1, 2))
 case("render_size_trailing", ["render", good, "--figure", "scene", "-o", "{dir}/out/r.png", "--size", "100x100px"],
      None, (1, 2))
+# A bad -o is found before the renderer is opened (it used to cost ~350 MB and a render).
+case("render_output_extension", ["render", good, "--figure", "scene", "-o", path("out/r.xyz"), "-q"], path("out/r.xyz"))
+case("render_output_folder_missing", ["render", good, "--figure", "scene", "-o", path("out/none/r.png"), "-q"],
+     path("out/none/r.png"))
 case("descriptor_viewpoint_4", ["descriptor", good, "--out", "{dir}/out/v.f32", "--viewpoint", "1,2,3,4"], None, (1, 2))
 case("descriptor_radius_nan", ["descriptor", good, "--out", "{dir}/out/v.f32", "--wild-radius", "nan"], None, (1, 2))
 for a in [["--max-piece-length", "0"], ["--max-piece-length", "-1"], ["--max-piece-length", "nan"],
