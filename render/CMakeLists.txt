@@ -42,7 +42,10 @@ vtk_module_autoinit(TARGETS ironkit_render MODULES ${VTK_LIBRARIES})
 ironkit_add_module(ironkit_render_module ${CMAKE_CURRENT_SOURCE_DIR}/module_entry.cc)
 target_link_libraries(ironkit_render_module PRIVATE ironkit_render ironkit_warnings)
 target_include_directories(ironkit_render_module SYSTEM PRIVATE ${IRONKIT_OSMESA_INCLUDE_DIR})
-add_library(ironkit_render_client STATIC ${CMAKE_CURRENT_SOURCE_DIR}/figures_client.cc)
+# figure_options.cc (option checks, figure names; no VTK) is in both: options are checked before
+# the module is opened.
+add_library(ironkit_render_client STATIC ${CMAKE_CURRENT_SOURCE_DIR}/figures_client.cc
+            ${CMAKE_CURRENT_SOURCE_DIR}/figure_options.cc)
 target_include_directories(ironkit_render_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ironkit_render_client PUBLIC ironkit_core ironkit_io ironkit_perception
   PRIVATE ironkit_warnings)

@@ -83,15 +83,11 @@ cv::Mat RenderChart(vtkChartXY* chart, const FigureOptions& options) {
 
 cv::Mat RenderLineChart(const LineChart& chart, const FigureOptions& options) {
   options.Check();
-  IRONKIT_CHECK(!chart.series.empty(), "RenderLineChart: the chart has no series");
+  CheckChart(chart);
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
   bool integral_x = true;
   for (const Series& s : chart.series) {
-    IRONKIT_CHECK(s.x.size() == s.y.size() && !s.x.empty(), "RenderLineChart: series '", s.name,
-                  "' has ", s.x.size(), " x values and ", s.y.size(), " y values (need equal, > 0)");
     for (std::size_t i = 0; i < s.x.size(); ++i) {
-      IRONKIT_CHECK(std::isfinite(s.x[i]) && std::isfinite(s.y[i]), "RenderLineChart: series '",
-                    s.name, "' point ", i, " is not finite");
       xmin = std::min(xmin, s.x[i]), xmax = std::max(xmax, s.x[i]);
       ymin = std::min(ymin, s.y[i]), ymax = std::max(ymax, s.y[i]);
       integral_x = integral_x && s.x[i] == std::round(s.x[i]);
@@ -139,17 +135,11 @@ cv::Mat RenderLineChart(const LineChart& chart, const FigureOptions& options) {
 
 cv::Mat RenderBarChart(const BarChart& chart, const FigureOptions& options) {
   options.Check();
-  IRONKIT_CHECK(!chart.categories.empty() && !chart.series.empty(),
-                "RenderBarChart: the chart needs categories and series (has ",
-                chart.categories.size(), " and ", chart.series.size(), ")");
+  CheckChart(chart);
   const auto n = static_cast<vtkIdType>(chart.categories.size());
   double ymin = 0.0, ymax = 0.0;
   for (const BarSeries& s : chart.series) {
-    IRONKIT_CHECK(s.values.size() == chart.categories.size(), "RenderBarChart: series '", s.name,
-                  "' has ", s.values.size(), " values for ", chart.categories.size(),
-                  " categories");
     for (double v : s.values) {
-      IRONKIT_CHECK(std::isfinite(v), "RenderBarChart: series '", s.name, "' has a non-finite value");
       ymin = std::min(ymin, v), ymax = std::max(ymax, v);
     }
   }

@@ -44,20 +44,6 @@ int FontSize(const FigureOptions& options, double size_at_960) {
 
 namespace render {
 
-void FigureOptions::Check() const {
-  IRONKIT_CHECK_OPTION(width >= 64 && width <= 16384, "FigureOptions.width", width, "in 64..16384");
-  IRONKIT_CHECK_OPTION(height >= 64 && height <= 16384, "FigureOptions.height", height,
-                       "in 64..16384");
-  IRONKIT_CHECK_OPTION(point_size_px >= 0.0 && point_size_px <= 64.0,
-                       "FigureOptions.point_size_px", point_size_px, "in [0, 64] (0 = automatic)");
-  IRONKIT_CHECK_OPTION(!std::isinf(value_min), "FigureOptions.value_min", value_min,
-                       "finite or NaN (automatic)");
-  IRONKIT_CHECK_OPTION(!std::isinf(value_max), "FigureOptions.value_max", value_max,
-                       "finite or NaN (automatic)");
-  IRONKIT_CHECK_OPTION(std::isnan(value_min) || std::isnan(value_max) || value_min < value_max,
-                       "FigureOptions.value_min", value_min, "< value_max");
-}
-
 void WriteFigure(const std::string& path, const cv::Mat& image) {
   IRONKIT_CHECK(image.type() == CV_8UC3 && !image.empty(),
                 "WriteFigure: expected a non-empty CV_8UC3 BGR image");
@@ -87,32 +73,6 @@ ImageDifference CompareImageFiles(const std::string& path_a, const std::string& 
   d.pixels_over = static_cast<long long>(r.nfail);
   d.pixels = static_cast<long long>(a.spec().width) * a.spec().height;
   return d;
-}
-
-LineChart WrinklenessChart(const std::vector<std::vector<double>>& wrinkleness_per_trial) {
-  LineChart chart;
-  chart.title = "Wrinkleness per trial vs iterations";
-  chart.x_label = "iteration";
-  chart.y_label = "wrinkleness";
-  for (std::size_t t = 0; t < wrinkleness_per_trial.size(); ++t) {
-    Series s;
-    s.name = "trial " + std::to_string(t + 1);
-    s.y = wrinkleness_per_trial[t];
-    for (std::size_t i = 0; i < s.y.size(); ++i) s.x.push_back(static_cast<double>(i));
-    chart.series.push_back(std::move(s));
-  }
-  return chart;
-}
-
-const std::vector<std::string>& ScanFigureNames() {
-  static const std::vector<std::string> names = {"scene",  "plane",  "garment",
-                                                 "wild3d", "wild2d", "labels"};
-  return names;
-}
-
-bool IsScanFigure(const std::string& name) {
-  const auto& names = ScanFigureNames();
-  return std::find(names.begin(), names.end(), name) != names.end();
 }
 
 cv::Mat RenderScanFigure(const std::string& name, const Scan& scan, const PerceptionResult& result,

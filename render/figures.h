@@ -1,5 +1,7 @@
 // Headless figures of a perception run and of evaluation results (paper Fig. 2, 3, 5 and
 // Table I), rendered off-screen with VTK on OSMesa: no X display, no Xvfb.
+// FigureOptions::Check, the figure names, CheckChart and WrinklenessChart need no renderer
+// (figure_options.cc): the executable checks options with them before opening the module.
 // Every Render* function returns a CV_8UC3 BGR image (row 0 at the top) of exactly
 // options.width x options.height pixels; WriteFigure writes one through OpenImageIO.
 // Inputs are plain data (Scan, PerceptionResult, chart structs); VTK/OSMesa stay inside .cc.
@@ -92,9 +94,14 @@ struct BarChart {
   std::vector<std::string> categories;  // x tick labels (e.g. descriptor names)
   std::vector<BarSeries> series;        // grouped bars, legend by name
 };
-// @throws Error on empty charts or mismatched lengths.
+// @throws Error on empty charts or mismatched lengths (CheckChart).
 cv::Mat RenderLineChart(const LineChart& chart, const FigureOptions& options);
 cv::Mat RenderBarChart(const BarChart& chart, const FigureOptions& options);
+
+// The data checks of RenderLineChart / RenderBarChart: no series (or categories), mismatched
+// lengths, non-finite values. @throws Error naming the series.
+void CheckChart(const LineChart& chart);
+void CheckChart(const BarChart& chart);
 
 // Paper Fig. 5: wrinkleness_per_trial[t][i] = wrinkleness of trial t after i iterations
 // (i = 0: before ironing). One line per trial named "trial t+1".
@@ -120,6 +127,9 @@ ImageDifference CompareImageFiles(const std::string& path_a, const std::string& 
 // wrinkleness, bars (charts).
 const std::vector<std::string>& ScanFigureNames();
 bool IsScanFigure(const std::string& name);
+// @throws Error "unknown figure 'x': expected one of ..." for the first name that is not a
+// per-scan figure (or is "labels" when !labels_allowed: a command without ground truth).
+void CheckScanFigureNames(const std::vector<std::string>& names, bool labels_allowed = true);
 // Renders one per-scan figure by name. truth_per_vertex is needed by "labels" only.
 // @throws Error on an unknown name, or "labels" without truth.
 cv::Mat RenderScanFigure(const std::string& name, const Scan& scan, const PerceptionResult& result,

@@ -1,5 +1,6 @@
 // render/figures.h for the ironkit executable: every function forwards to the figures module
-// (module_api.h), opened on the first call. The executable also exports the three OpenGL
+// (module_api.h), opened on the first call; FigureOptions::Check, the figure names and the chart
+// checks are figure_options.cc, linked here too, so that they never open the module. The executable also exports the three OpenGL
 // entry points that offscreen_context.cc interposes on GLEW (see there): GLEW, loaded with the
 // module, binds to the executable's definitions first, which forward to the module's.
 #include <mutex>
@@ -33,7 +34,6 @@ const render_internal::RenderModuleApi& Module() {
 
 }  // namespace
 
-void FigureOptions::Check() const { Module().check_figure_options(*this); }
 cv::Mat RenderScene(const Scan& scan, const PerceptionResult& result, const FigureOptions& options) {
   return Module().render_scene(scan, result, options);
 }
@@ -62,15 +62,10 @@ cv::Mat RenderLineChart(const LineChart& chart, const FigureOptions& options) {
 cv::Mat RenderBarChart(const BarChart& chart, const FigureOptions& options) {
   return Module().render_bar_chart(chart, options);
 }
-LineChart WrinklenessChart(const std::vector<std::vector<double>>& wrinkleness_per_trial) {
-  return Module().wrinkleness_chart(wrinkleness_per_trial);
-}
 void WriteFigure(const std::string& path, const cv::Mat& image) { Module().write_figure(path, image); }
 ImageDifference CompareImageFiles(const std::string& path_a, const std::string& path_b, double threshold) {
   return Module().compare_image_files(path_a, path_b, threshold);
 }
-const std::vector<std::string>& ScanFigureNames() { return Module().scan_figure_names(); }
-bool IsScanFigure(const std::string& name) { return Module().is_scan_figure(name); }
 cv::Mat RenderScanFigure(const std::string& name, const Scan& scan, const PerceptionResult& result,
                          const std::vector<std::uint8_t>* truth_per_vertex, const FigureOptions& options) {
   return Module().render_scan_figure(name, scan, result, truth_per_vertex, options);

@@ -15,8 +15,6 @@ IronkitGlProc glXGetProcAddress(const GLubyte* name);
 }
 
 namespace {
-void CheckFigureOptions(const ironkit::render::FigureOptions& options) { options.Check(); }
-
 // offscreen_context.cc's glewInit wrapper finds the real one with dlsym(RTLD_NEXT), which
 // works when it is linked into the executable but not from a dlopen'ed module (RTLD_NEXT
 // then searches the executable's scope). Here: GLEW's own glewInit, looked up in the loaded
@@ -49,7 +47,6 @@ ironkit_render_module_api() {
   static const ironkit::render_internal::RenderModuleApi api = [] {
     ironkit::render_internal::RenderModuleApi a;
     a.apply_core_state = &ironkit::ApplyCoreState;
-    a.check_figure_options = &CheckFigureOptions;
     a.render_scene = &r::RenderScene;
     a.render_plane = &r::RenderPlane;
     a.render_garment = &r::RenderGarment;
@@ -59,11 +56,8 @@ ironkit_render_module_api() {
     a.wild2d_figure_pixel = &r::Wild2dFigurePixel;
     a.render_line_chart = &r::RenderLineChart;
     a.render_bar_chart = &r::RenderBarChart;
-    a.wrinkleness_chart = &r::WrinklenessChart;
     a.write_figure = &r::WriteFigure;
     a.compare_image_files = &r::CompareImageFiles;
-    a.scan_figure_names = &r::ScanFigureNames;
-    a.is_scan_figure = &r::IsScanFigure;
     a.render_scan_figure = &r::RenderScanFigure;
     a.write_scan_figures = &r::WriteScanFigures;
     a.gl_get_proc_address_arb = reinterpret_cast<void*>(&glXGetProcAddressARB);

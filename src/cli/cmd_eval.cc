@@ -546,6 +546,18 @@ int RunEval(int argc, char** argv) {
     return 2;
   }
   const std::string tune_arg = tune;  // with --thresholds: must be the file's tuning split
+  // Figure names are checked before any work (tuning, scans) and without the renderer module.
+  const std::vector<std::string> figure_list = no_figures ? std::vector<std::string>{} : SplitList(figures_arg);
+#ifdef IRONKIT_HAVE_RENDER
+  try {
+    render::CheckScanFigureNames(figure_list);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "ironkit eval: --figures: %s\n", e.what());
+    return 2;
+  }
+#else
+  (void)figure_list;
+#endif
 
   // Descriptors.
   std::vector<std::string> descriptors =
@@ -801,17 +813,8 @@ int RunEval(int argc, char** argv) {
 
   Figures figures;
 #ifdef IRONKIT_HAVE_RENDER
-  figures.names = no_figures ? std::vector<std::string>{} : SplitList(figures_arg);
+  figures.names = figure_list;
   figures.charts = !no_figures;
-  for (const std::string& f : figures.names) {
-    if (!render::IsScanFigure(f)) {
-      std::fprintf(stderr, "ironkit eval: unknown figure '%s'\n", f.c_str());
-      return 2;
-    }
-  }
-#else
-  (void)no_figures;
-  (void)figures_arg;
 #endif
 
   bool all_passed = true;

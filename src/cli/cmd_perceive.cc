@@ -38,6 +38,15 @@ struct ScanOutcome {
   double seconds = 0.0;
 };
 
+// The per-scan figures of --figures LIST ("" or "all": every figure that needs no ground truth).
+std::vector<std::string> FigureNames(const std::string& figures) {
+  if (figures.empty() || figures == "all") return {"scene", "plane", "garment", "wild3d", "wild2d"};
+  std::vector<std::string> names;
+  std::stringstream ss(figures);
+  for (std::string f; std::getline(ss, f, ',');) names.push_back(f);
+  return names;
+}
+
 // One scan: read, perceive, write OUTDIR. Exit code 0, or 4 for no plane / no garment (one
 // error line naming the file). @throws on bad input (the caller prints the error line).
 ScanOutcome PerceiveOne(const std::string& scan_path, const DepthFrameOptions& frame, const std::string& outdir,
@@ -54,13 +63,7 @@ ScanOutcome PerceiveOne(const std::string& scan_path, const DepthFrameOptions& f
   WritePerceptionOutputs(outdir, scan, result, options, FrameJson(scan_path, scan, frame), /*images=*/!no_images);
   if (want_figures) {
 #ifdef IRONKIT_HAVE_RENDER
-    std::vector<std::string> names;
-    if (!figures.empty() && figures != "all") {
-      std::stringstream ss(figures);
-      for (std::string f; std::getline(ss, f, ',');) names.push_back(f);
-    } else {
-      names = {"scene", "plane", "garment", "wild3d", "wild2d"};
-    }
+    const std::vector<std::string> names = FigureNames(figures);
     std::filesystem::create_directories(outdir + "/figures");
     for (const auto& [name, file] :
          render::WriteScanFigures(scan, result, nullptr, outdir + "/figures", "", render::FigureOptions{}, names))
@@ -211,6 +214,16 @@ int RunPerceive(int argc, char** argv) {
     return 2;
   }
   const bool batch = scan_paths.size() > 1 || !list_file.empty();
+#ifdef IRONKIT_HAVE_RENDER
+  if (app.count("--figures") > 0) {  // before any scan is read, and without the renderer module
+    try {
+      render::CheckScanFigureNames(FigureNames(figures), /*labels_allowed=*/false);
+    } catch (const Error& e) {
+      std::fprintf(stderr, "ironkit perceive: --figures: %s\n", e.what());
+      return 2;
+    }
+  }
+#endif
   if (!preset.empty()) {
     if (preset != "paper" || (!detector.empty() && detector != PresetDetector(preset))) {
       std::fprintf(stderr, "ironkit perceive: --preset %s%s\n", preset.c_str(),

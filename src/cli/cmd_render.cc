@@ -62,6 +62,16 @@ T Get(const json& j, const char* key, const std::string& file, T fallback) {
   }
 }
 
+// The chart's data is checked here, with the file's name, before the renderer is opened.
+template <typename Chart>
+void CheckChartData(const Chart& chart, const std::string& file) {
+  try {
+    render::CheckChart(chart);
+  } catch (const Error& e) {
+    throw FileError(file, e.what());
+  }
+}
+
 render::LineChart ReadLineChart(const std::string& file) {
   const json j = ReadJson(file);
   render::LineChart chart;
@@ -83,6 +93,7 @@ render::LineChart ReadLineChart(const std::string& file) {
   chart.title = Get<std::string>(j, "title", file, chart.title);
   chart.x_label = Get<std::string>(j, "x_label", file, chart.x_label);
   chart.y_label = Get<std::string>(j, "y_label", file, chart.y_label);
+  CheckChartData(chart, file);
   return chart;
 }
 
@@ -98,20 +109,22 @@ render::BarChart ReadBarChart(const std::string& file) {
   for (const json& s : j["series"])
     chart.series.push_back({Get<std::string>(s, "name", file, ""),
                             Get<std::vector<double>>(s, "values", file, {})});
+  CheckChartData(chart, file);
   return chart;
 }
 
 void ParseSize(const std::string& text, render::FigureOptions* options) {
-  // Strict: digits 'x' digits, each side in [1, 16384] (no wrap-around, no trailing junk).
+  // Strict: digits 'x' digits, each side in [64, 16384] as FigureOptions::Check (no wrap-around,
+  // no trailing junk).
   const std::size_t x = text.find_first_of("xX");
   const auto side = [](const std::string& s, int* out) {
     if (s.empty() || s.size() > 5 || s.find_first_not_of("0123456789") != std::string::npos) return false;
     *out = std::stoi(s);
-    return *out >= 1 && *out <= 16384;
+    return *out >= 64 && *out <= 16384;
   };
   int w = 0, h = 0;
   if (x == std::string::npos || !side(text.substr(0, x), &w) || !side(text.substr(x + 1), &h))
-    throw Error("--size expects WxH with each side 1 to 16384 pixels, e.g. 1280x960, got '" + text + "'");
+    throw Error("--size expects WxH with each side 64 to 16384 pixels, e.g. 1280x960, got '" + text + "'");
   options->width = w;
   options->height = h;
 }
@@ -163,6 +176,16 @@ int RunRender(int argc, char** argv) {
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
 
+  // Everything below up to the first Render* call is checked without the renderer module
+  // (render/figure_options.cc): a bad option used to load it first (~240 MB, 1.1 s).
+  const bool chart = figure == "wrinkleness" || figure == "bars";
+  if (!chart && !render::IsScanFigure(figure)) {
+    std::fprintf(stderr,
+                 "ironkit render: unknown figure '%s' (scene, plane, garment, wild3d, wild2d, labels, "
+                 "wrinkleness, bars)\n",
+                 figure.c_str());
+    return 2;
+  }
   CheckImageOutput(output);
   render::FigureOptions options;
   ParseSize(size, &options);
@@ -175,15 +198,19 @@ int RunRender(int argc, char** argv) {
     if (comma == std::string::npos || !ParseFiniteNumber(range.substr(0, comma), &options.value_min) ||
         !ParseFiniteNumber(range.substr(comma + 1), &options.value_max))
       throw Error("--range expects LO,HI (two finite numbers), e.g. 0,1, got '" + range + "'");
+    if (!(options.value_min < options.value_max))
+      throw Error("--range expects LO < HI, got '" + range + "'");
   }
+  IRONKIT_CHECK(point_size >= 0.0 && point_size <= 64.0, "--point-size must be in [0, 64] (0 = from the point density), got ",
+                point_size);
   options.Check();
 
   Timer timer;
   cv::Mat image;
-  if (figure == "wrinkleness" || figure == "bars") {
+  if (chart) {
     image = figure == "bars" ? render::RenderBarChart(ReadBarChart(input), options)
                              : render::RenderLineChart(ReadLineChart(input), options);
-  } else if (render::IsScanFigure(figure)) {
+  } else {
     std::string scan_path = input;
     PerceptionOptions perception;
     if (fs::is_directory(input)) {
@@ -240,12 +267,6 @@ int RunRender(int argc, char** argv) {
     Timer render_timer;
     image = render::RenderScanFigure(figure, scan, result, figure == "labels" ? &truth : nullptr, options);
     log::Progress("[render] " + figure + " " + std::to_string(render_timer.Seconds()) + " s");
-  } else {
-    std::fprintf(stderr,
-                 "ironkit render: unknown figure '%s' (scene, plane, garment, wild3d, wild2d, labels, "
-                 "wrinkleness, bars)\n",
-                 figure.c_str());
-    return 2;
   }
   render::WriteFigure(output, image);
   if (!quiet)

@@ -5,7 +5,7 @@ and cases.json listing how to run the CLI on each and which exit codes are right
 Usage: make_corpus.py OUTDIR
 
 Each case: {"name", "args" (with {dir} for OUTDIR), "file" (the path a clean error message
-must name, or null), "rc" (allowed exit codes)}. run_corpus.py replays them. The classes are
+must name, or null), "rc" (allowed exit codes), optionally "max_mb" (a peak-memory ceiling)}. run_corpus.py replays them. The classes are
 those of issue 13: header lies, truncation, trailing data, strict counts, duplicated
 properties, PCD sizes and LZF payloads, foreign files, directories as files, absurd
 coordinates, option bounds, strict numbers, config keys, arm-log footers."""
@@ -34,8 +34,10 @@ def write(name, data):
     return p
 
 
-def case(name, args, file=None, rc=(1,)):
+def case(name, args, file=None, rc=(1,), max_mb=None):
     CASES.append({"name": name, "args": args, "file": file, "rc": list(rc)})
+    if max_mb is not None:  # a tighter memory ceiling than run_corpus.py's bound
+        CASES[-1]["max_mb"] = max_mb
 
 
 # ---------------------------------------------------------------- a small valid scene
@@ -272,6 +274,27 @@ case("render_size_trailing", ["render", good, "--figure", "scene", "-o", "{dir}/
 case("render_output_extension", ["render", good, "--figure", "scene", "-o", path("out/r.xyz"), "-q"], path("out/r.xyz"))
 case("render_output_folder_missing", ["render", good, "--figure", "scene", "-o", path("out/none/r.png"), "-q"],
      path("out/none/r.png"))
+# Figure options, figure names and chart data are checked before the renderer module is opened
+# (VTK + OSMesa: ~240 MB peak and ~1.1 s when it is; ~48 MB without): a 100 MB ceiling.
+NO_RENDERER_MB = 100
+for name, a in [("figure_unknown", ["--figure", "bogus"]), ("size_10x10", ["--figure", "scene", "--size", "10x10"]),
+                ("range_reversed", ["--figure", "wild3d", "--range", "1,0"]),
+                ("range_equal", ["--figure", "wild3d", "--range", "0.5,0.5"]),
+                ("point_size_100", ["--figure", "scene", "--point-size", "100"]),
+                ("point_size_nan", ["--figure", "scene", "--point-size", "nan"])]:
+    case("render_" + name, ["render", good, "-o", "{dir}/out/r.png", "-q"] + a, None,
+         (2,) if name == "figure_unknown" else (1, 2), NO_RENDERER_MB)
+for name, text, fig in [("no_series", '{"series": []}', "wrinkleness"), ("empty_trial", '{"trials": [[]]}', "wrinkleness"),
+                        ("bars_lengths", '{"categories": ["a"], "series": [{"name": "s", "values": [1, 2]}]}', "bars"),
+                        ("bars_no_categories", '{"series": [{"name": "s", "values": [1]}]}', "bars")]:
+    p = write("chart/%s.json" % name, text)
+    case("render_chart_" + name, ["render", p, "--figure", fig, "-o", "{dir}/out/r.png", "-q"], p, (1,), NO_RENDERER_MB)
+case("eval_figures_unknown", ["eval", path("eval_ds"), "-o", "{dir}/out/eval_f", "-q", "--no-tune", "--descriptors",
+                              "height", "--figures", "labels,bogus"], None, (2,), NO_RENDERER_MB)
+case("perceive_figures_unknown", ["perceive", good, "-o", "{dir}/out/pf", "-q", "--up", "0,0,1", "--figures", "scene,bogus"],
+     None, (2,), NO_RENDERER_MB)
+case("perceive_figures_labels", ["perceive", good, "-o", "{dir}/out/pf", "-q", "--up", "0,0,1", "--figures", "labels"],
+     None, (2,), NO_RENDERER_MB)
 case("descriptor_viewpoint_4", ["descriptor", good, "--out", "{dir}/out/v.f32", "--viewpoint", "1,2,3,4"], None, (1, 2))
 case("descriptor_radius_nan", ["descriptor", good, "--out", "{dir}/out/v.f32", "--wild-radius", "nan"], None, (1, 2))
 for a in [["--max-piece-length", "0"], ["--max-piece-length", "-1"], ["--max-piece-length", "nan"],

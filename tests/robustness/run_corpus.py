@@ -7,7 +7,8 @@ For each case it checks: the exit code is one of the allowed ones (1 error, 2 us
 the few valid inputs); no signal; on failure exactly one stderr line that is not a progress
 line ("[...]") or a warning, starting "ironkit COMMAND", naming the file when the case has
 one, valid UTF-8 without control bytes;
-peak resident memory <= 2 x the file size + ALLOWANCE_MB; wall time under the hard limit.
+peak resident memory <= 2 x the file size + ALLOWANCE_MB (and <= the case's "max_mb" when it
+has one); wall time under the hard limit.
 The process runs under an address-space limit (RLIMIT_AS) as a safety net against a runaway
 allocation taking the machine down. Exit status 0 when every case passes."""
 import concurrent.futures
@@ -86,6 +87,8 @@ def run_case(c):
     bound = 2 * size_mb + ALLOWANCE_MB
     if rss_mb > bound:
         problems.append("peak memory %.0f MB > %.0f MB (2 x file + %d MB)" % (rss_mb, bound, ALLOWANCE_MB))
+    elif "max_mb" in c and rss_mb > c["max_mb"]:  # the case's own ceiling, e.g. "no renderer loaded"
+        problems.append("peak memory %.0f MB > the case's ceiling %d MB" % (rss_mb, c["max_mb"]))
     first = lines[0] if lines else ""
     line = "%-4s %-40s rc=%-3s %5.2fs %4.0fMB | %s" % ("FAIL" if problems else "ok", c["name"][:40], rc, wall, rss_mb,
                                                      first[:150])
