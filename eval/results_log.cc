@@ -309,11 +309,17 @@ std::string ResultsLogPath(const std::string& out_dir, const ShardSpec& shard) {
   return (fs::path(out_dir) / "shards" / (shard.FileStem() + ".jsonl")).string();
 }
 
-MergedRun MergeShardLogs(const std::string& out_dir) {
-  const fs::path dir = fs::path(out_dir) / "shards";
+std::string TuneShardLogPath(const std::string& out_dir, const ShardSpec& shard) {
+  return (fs::path(out_dir) / kTuneShardsFolder / (shard.FileStem() + ".jsonl")).string();
+}
+
+MergedRun MergeShardLogs(const std::string& out_dir, const std::string& folder) {
+  const fs::path dir = fs::path(out_dir) / folder;
+  const bool tuning = folder == kTuneShardsFolder;
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
-    throw FileError(dir.string(), "no shards folder (run `ironkit eval ... --shard I/N -o " + out_dir + "` first)");
+    throw FileError(dir.string(), std::string("no ") + folder + " folder (run `ironkit eval ... " +
+                                      (tuning ? "--tune-only " : "") + "--shard I/N -o " + out_dir + "` first)");
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(dir, ec))
     if (e.path().extension() == ".jsonl") files.push_back(e.path().string());
@@ -364,7 +370,8 @@ MergedRun MergeShardLogs(const std::string& out_dir) {
   for (int i = 1; i <= first.count; ++i) {
     auto it = by_index.find(i);
     if (it == by_index.end())
-      problems.push_back("shard " + std::to_string(i) + "/" + std::to_string(first.count) + " is missing");
+      problems.push_back("shard " + std::to_string(i) + "/" + std::to_string(first.count) + " is missing (" +
+                         ShardSpec{i, first.count}.FileStem() + ".jsonl)");
     else if (it->second.size() > 1) {
       std::string names;
       for (const std::string& n : it->second) names += (names.empty() ? "" : ", ") + n;

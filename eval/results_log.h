@@ -84,12 +84,18 @@ struct MergedRun {
   nlohmann::json header;            // the first shard's header (all agree on the fingerprint)
   std::vector<std::string> shard_files;
 };
-// Reads every OUT/shards/*.jsonl of one output folder and checks: every shard 1..N present
-// once, each complete, the same fingerprint everywhere, every scan of the dataset in exactly
-// one shard (the one its name hashes to). @throws Error naming the shards at fault.
-MergedRun MergeShardLogs(const std::string& out_dir);
+// Reads every OUT/<folder>/*.jsonl of one output folder and checks: every shard 1..N present
+// once, each complete, the same fingerprint everywhere, every scan of the dataset (the
+// header's dataset_path) in exactly one shard (the one its name hashes to). folder: "shards"
+// (evaluation shards) or kTuneShardsFolder (tuning shards). @throws Error naming the shards
+// at fault.
+MergedRun MergeShardLogs(const std::string& out_dir, const std::string& folder = "shards");
 
 // Where a shard's log lives: OUT/shards/shard-03-of-08.jsonl; a whole run: OUT/results.jsonl.
 std::string ResultsLogPath(const std::string& out_dir, const ShardSpec& shard);
+// A tuning shard's log (`eval --tune-only --shard I/N`): OUT/tune-shards/shard-03-of-08.jsonl,
+// the same format with the tuning scans (each with its threshold sweep).
+inline constexpr const char* kTuneShardsFolder = "tune-shards";
+std::string TuneShardLogPath(const std::string& out_dir, const ShardSpec& shard);
 
 }  // namespace ironkit::eval

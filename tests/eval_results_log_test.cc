@@ -189,28 +189,35 @@ class EvalResumeCli : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new fs::path(fs::temp_directory_path() / ("ironkit_resume_" + std::to_string(::getpid())));
     fs::create_directories(Data());
-    for (int i = 0; i < 8; ++i) {
-      testing::RidgeSpec ridge;
-      ridge.y = -0.08 + 0.02 * i;
-      ridge.height = 0.008 + 0.001 * i;
-      const Scan scene = testing::MakeBoardScene({ridge}, 0.005, 0.0005, {200, 30, 30}, 1 + i);
-      PlyMesh mesh;
-      mesh.points = scene.points;
-      mesh.colors = scene.colors;
-      mesh.properties.push_back({"label", PlyProperty::Type::kUChar, *scene.property("label")});
-      char name[32];
-      std::snprintf(name, sizeof(name), "s%02d.ply", i);
-      WritePly((Data() / name).string(), mesh);
-    }
+    for (int i = 0; i < 8; ++i) WriteScene(Data(), "s", i, -0.08 + 0.02 * i, 0.008 + 0.001 * i, {200, 30, 30}, 1 + i);
+    // A tuning split of 5 other scenes (for the sharded tuning sweep).
+    fs::create_directories(Tune());
+    for (int i = 0; i < 5; ++i) WriteScene(Tune(), "t", i, -0.06 + 0.03 * i, 0.007 + 0.0015 * i, {30, 30, 200}, 40 + i);
     // One scan whose sidecar labels are binary garbage: that scan's status, the rest carry on.
     std::ofstream garbage(Data() / "s03.labels.txt", std::ios::binary);
     for (int i = 0; i < 4096; ++i) garbage.put(static_cast<char>((i * 131 + 7) % 256));
+  }
+  // DIR/<prefix>NN.ply: a board scene with one labelled ridge.
+  static void WriteScene(const fs::path& dir, const std::string& prefix, int i, double y, double height,
+                         const std::array<std::uint8_t, 3>& color, int seed) {
+    testing::RidgeSpec ridge;
+    ridge.y = y;
+    ridge.height = height;
+    const Scan scene = testing::MakeBoardScene({ridge}, 0.005, 0.0005, color, seed);
+    PlyMesh mesh;
+    mesh.points = scene.points;
+    mesh.colors = scene.colors;
+    mesh.properties.push_back({"label", PlyProperty::Type::kUChar, *scene.property("label")});
+    char name[32];
+    std::snprintf(name, sizeof(name), "%s%02d.ply", prefix.c_str(), i);
+    WritePly((dir / name).string(), mesh);
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
     delete dir_;
   }
   static fs::path Data() { return *dir_ / "data"; }
+  static fs::path Tune() { return *dir_ / "tune"; }
   static std::string Common() { return Data().string() + " --descriptors wild,height --no-tune --no-figures -j 1"; }
 
   // Runs `ironkit eval ARGS`; stderr to *err; exit code.
@@ -371,6 +378,54 @@ TEST_F(EvalResumeCli, MergedShardsEqualOneProcessAndTheMergeChecksItsShards) {
   std::ofstream(sharded / "shards" / "shard-02-of-03.jsonl", std::ios::binary) << text;
   EXPECT_EQ(Run("--merge " + sharded.string(), &err), 1);
   EXPECT_NE(err.find("shard-02-of-03.jsonl: incomplete"), std::string::npos) << err;
+}
+
+// The tuning sweep as shards: each shard's tuning scans (with their sweeps) in its log, the
+// tune merge chooses exactly the thresholds of one --tune-only process.
+TEST_F(EvalResumeCli, ShardedTuningThenTuneMergeEqualsOneProcessTuning) {
+  std::string err;
+  const std::string common = Data().string() + " --tune " + Tune().string() +
+                             " --descriptors wild,rsd,height --no-figures -j 1 --tune-only";
+  const fs::path one = *dir_ / "tune_one", sharded = *dir_ / "tune_sharded";
+  ASSERT_EQ(Run(common + " -o " + one.string(), &err), 0) << err;
+  ASSERT_EQ(Run(common + " -o " + sharded.string() + " --shard 1/3", &err), 0) << err;
+  ASSERT_EQ(Run(common + " -o " + sharded.string() + " --shard 3/3", &err), 0) << err;
+  EXPECT_FALSE(fs::exists(sharded / "thresholds.json"));  // a tuning shard chooses nothing
+  // A missing tuning shard is named, with its file.
+  EXPECT_EQ(Run("--tune-merge " + sharded.string(), &err), 1);
+  EXPECT_NE(err.find("shard 2/3 is missing (shard-02-of-03.jsonl)"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(sharded / "thresholds.json"));
+  ASSERT_EQ(Run(common + " -o " + sharded.string() + " --shard 2/3", &err), 0) << err;
+  // Every tuning scan in exactly one tuning shard log, with its sweep.
+  int lines = 0;
+  for (int i = 1; i <= 3; ++i) {
+    const fs::path log = sharded / kTuneShardsFolder / ShardSpec{i, 3}.FileStem().append(".jsonl");
+    lines += ScanLines(log);
+    for (const std::string& l : Lines(ReadText(log)))
+      if (l.find("\"kind\":\"scan\"") != std::string::npos)
+        EXPECT_EQ(json::parse(l)["descriptors"]["rsd"]["sweep"].size(), 210u);
+  }
+  EXPECT_EQ(lines, 5);
+  ASSERT_EQ(Run("--tune-merge " + sharded.string(), &err), 0) << err;
+
+  json a = json::parse(ReadText(one / "thresholds.json"));
+  json b = json::parse(ReadText(sharded / "thresholds.json"));
+  EXPECT_NE(b["command"].get<std::string>().find("--tune-merge"), std::string::npos);
+  for (const char* k : {"command", "machine", "created_utc"}) a.erase(k), b.erase(k);  // provenance
+  EXPECT_EQ(a, b);
+  // rsd was really tuned (a band away from its registered one), wild keeps the paper's.
+  EXPECT_EQ(a["thresholds"]["rsd"]["source"].get<std::string>().rfind("tuned on", 0), 0u) << a.dump();
+  EXPECT_EQ(a["thresholds"]["wild"]["lower"], 0.4);
+  EXPECT_EQ(a["tuning_scans"], 5);
+  EXPECT_EQ(ReadText(sharded / "threshold_sweep.csv"), ReadText(one / "threshold_sweep.csv"));
+
+  // A tuning shard with other options is named by the merge.
+  ASSERT_EQ(Run(common + " -o " + sharded.string() + " --shard 2/3 --set normals.radius=0.03", &err), 0) << err;
+  EXPECT_EQ(Run("--tune-merge " + sharded.string(), &err), 1);
+  EXPECT_NE(err.find("shard-02-of-03.jsonl: different options"), std::string::npos) << err;
+  // Without a tuning split there is nothing to shard.
+  EXPECT_EQ(Run(Common() + " --tune-only -o " + sharded.string() + " --shard 1/3", &err), 2);
+  EXPECT_NE(err.find("needs a tuning split"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -208,6 +208,125 @@ std::string DiffLines(const std::vector<std::string>& diff) {
   return s;
 }
 
+// The thresholds chosen from the tuning scans' sweeps, exactly as the one-process tuning
+// does (scans in tuning-split order, each with its sweep over `grid`): the best mean JSI per
+// tuned descriptor. th holds the registered choices; tune is the split as given (it names the
+// source). Writes OUTDIR/threshold_sweep.csv.
+void ChooseFromSweeps(const std::vector<eval::ScanEval>& scans, const std::vector<std::string>& descriptors,
+                      const std::vector<ThresholdPair>& grid, const std::string& tune, const std::string& outdir,
+                      Thresholds* th) {
+  std::map<std::string, std::vector<eval::SweepRow>> rows;
+  std::map<std::string, std::vector<std::vector<eval::Scores>>> per_scan;
+  std::vector<std::string> names;
+  std::set<std::string> not_a_band;
+  for (const eval::ScanEval& s : scans) {
+    if (!s.evaluated) continue;
+    names.push_back(s.entry.name);
+    for (const std::string& d : descriptors) {
+      per_scan[d].push_back(s.descriptors.at(d).sweep);
+      if (!s.descriptors.at(d).sweep_reproduces_run) not_a_band.insert(d);
+    }
+  }
+  th->tuning_scans = static_cast<int>(names.size());
+  for (const std::string& d : descriptors) {
+    if (not_a_band.count(d)) {
+      // Its own region stage ignores the band (e.g. absolute heights): nothing to tune.
+      per_scan.erase(d);
+      th->choices[d].source += " (own region stage, not a band on its image: not tuned)";
+      log::Info("tuning: " + d + " has its own region stage; it keeps its registered thresholds");
+      continue;
+    }
+    rows[d] = eval::AggregateSweep(grid, per_scan[d]);
+    const std::optional<eval::SweepRow> best = eval::BestThresholds(rows[d]);
+    if (eval::KeepsPaperThresholds(d)) continue;  // the method under test: the paper's
+    if (!best) {
+      log::Warning("tuning: no scored scan for " + d + "; it keeps its registered thresholds");
+      continue;
+    }
+    char source[256];
+    std::snprintf(source, sizeof(source), "tuned on %s (%d scans; best mean JSI there %.4f)", tune.c_str(),
+                  th->tuning_scans, *best->mean_jsi);
+    th->choices[d] = {best->thresholds, source};
+  }
+  th->sweep_csv = "threshold_sweep.csv";
+  eval::WriteTextFile((fs::path(outdir) / th->sweep_csv).string(), eval::SweepCsv(grid, rows, names, per_scan));
+}
+
+void WriteThresholdsFile(const std::string& path, const Thresholds& th, const nlohmann::json& fingerprint,
+                         const std::string& command, bool quiet) {
+  eval::WriteTextFile(path, ThresholdsFileJson(th, fingerprint, command)
+                                .dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  if (quiet) return;
+  std::printf("thresholds -> %s\n", path.c_str());
+  for (const auto& [d, c] : th.choices)
+    std::printf("  %-18s %.2f .. %.2f  (%s)\n", d.c_str(), c.thresholds.lower, c.thresholds.upper, c.source.c_str());
+}
+
+// The scans of a shard's (or a whole run's) results log that --resume keeps. Returns false
+// (after a message) when the log was written with another fingerprint or shard.
+struct LogStart {
+  std::map<std::string, eval::ScanEval> finished;
+  std::optional<std::size_t> keep_bytes;  // none: the log is started afresh
+};
+bool ResumeLog(const std::string& log_path, const nlohmann::json& fingerprint, const eval::ShardSpec& shard,
+               const std::vector<eval::DatasetScan>& mine, const std::string& out, bool resume, LogStart* start) {
+  std::error_code ec;
+  if (!resume) return true;
+  if (!fs::exists(log_path, ec)) {
+    log::Info("--resume: no results log " + log_path + " yet; starting from the first scan");
+    return true;
+  }
+  const eval::ResultsLog previous = eval::ReadResultsLog(log_path);
+  for (const std::string& w : previous.warnings) log::Warning(w);
+  const nlohmann::json& h = previous.header();
+  std::vector<std::string> diff = eval::JsonDifferences(h.value("fingerprint", nlohmann::json()), fingerprint);
+  if (h.value("shard", nlohmann::json()) != nlohmann::json{{"index", shard.index}, {"count", shard.count}})
+    diff.insert(diff.begin(), "shard: " + h.value("shard", nlohmann::json()).dump() + " vs " + shard.Label());
+  if (!diff.empty()) {
+    std::fprintf(stderr,
+                 "ironkit eval: --resume: %s was written with other options, build or thresholds "
+                 "(log vs this run):%s\n  resume with the same command, or run without --resume "
+                 "(or with another -o) to start over\n",
+                 log_path.c_str(), DiffLines(diff).c_str());
+    return false;
+  }
+  for (const eval::DatasetScan& e : mine) {
+    auto it = previous.scans.find(e.name);
+    if (it != previous.scans.end()) start->finished.emplace(e.name, eval::ScanEvalFromJson(it->second, e, out));
+  }
+  start->keep_bytes = previous.good_bytes;
+  log::Info("--resume: " + std::to_string(start->finished.size()) + " of " + std::to_string(mine.size()) +
+            " scans already in " + log_path);
+  return true;
+}
+
+// `ironkit eval --tune-merge OUT`: the thresholds of the tuning shards' logs (OUT/tune-shards),
+// chosen as one `--tune-only` process chooses them, to OUT/thresholds.json.
+int RunTuneMerge(const std::string& outdir, bool quiet) {
+  eval::MergedRun merged;
+  try {
+    merged = eval::MergeShardLogs(outdir, eval::kTuneShardsFolder);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "ironkit eval --tune-merge: %s\n", e.what());
+    return 1;
+  }
+  nlohmann::json fingerprint = merged.header.at("fingerprint");
+  Thresholds th;
+  th.choices = ChoicesFromJson(fingerprint.at("registered"));
+  const std::string tune = merged.header.at("tuning_split_arg").get<std::string>();
+  th.tuning_split = tune;
+  eval::SweepOptions sweep;
+  sweep.step = fingerprint.at("sweep_step").get<double>();
+  fingerprint.erase("registered");  // what remains is a one-process run's fingerprint
+  fingerprint.erase("tuning_manifest");
+  ChooseFromSweeps(merged.eval.scans, merged.eval.descriptors, eval::SweepGrid(sweep), tune, outdir, &th);
+  WriteThresholdsFile((fs::path(outdir) / "thresholds.json").string(), th, fingerprint,
+                      "ironkit eval --tune-merge " + outdir + " (" + std::to_string(merged.shard_files.size()) +
+                          " tuning shards; shard 1: " + merged.header.at("command").get<std::string>() + ")",
+                      quiet);
+  return 0;
+}
+
 // Per-scan figure callback and the Table I charts (render module only).
 struct Figures {
   std::vector<std::string> names;  // per-scan figure kinds
@@ -400,7 +519,7 @@ int RunMerge(const std::string& outdir, std::vector<std::string> gates, std::str
 std::vector<std::string> ArgsWithoutSlurm(int argc, char** argv) {
   static const std::set<std::string> kFlags{"--slurm"};
   static const std::set<std::string> kWithValue{"--partition", "--array-size", "--sbatch-arg",
-                                                "--max-resubmits"};
+                                                "--max-resubmits", "--tune-array-size"};
   std::vector<std::string> out;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -427,14 +546,15 @@ int RunEval(int argc, char** argv) {
       "thresholds (every descriptor but WiLD, which keeps the paper's 0.4/0.95) come from the\n"
       "tuning split, never from the evaluated scans. SIGINT/SIGTERM: the scans in flight finish,\n"
       "the report of the finished scans is written, exit 128+signal (a second signal abandons\n"
-      "the scans in flight). Shards: --tune-only once, then --shard I/N --thresholds FILE per\n"
-      "shard (a scan's shard is a hash of its name), then --merge OUT; --slurm submits all that\n"
-      "as Slurm jobs. Exit: 0 ok, 1 error, 2 usage, 3 a --require gate failed, 130/143 stopped.",
+      "the scans in flight). Shards: --tune-only once (or --tune-only --shard I/N per tuning\n"
+      "shard, then --tune-merge OUT), then --shard I/N --thresholds FILE per shard (a scan's\n"
+      "shard is a hash of its name), then --merge OUT; --slurm submits all that as Slurm jobs.\n"
+      "Exit: 0 ok, 1 error, 2 usage, 3 a --require gate failed, 130/143 stopped.",
       "ironkit eval"};
   std::vector<std::string> datasets, gates, settings, sbatch_args;
   std::string outdir, descriptors_arg = "wild,rsd", config, label_field = "label", tune, reference, floors_file,
                       up, figures_arg = "labels,wild2d", shard_arg, thresholds_file, merge_dir,
-                      watch_dir;
+                      watch_dir, tune_merge_dir;
   bool no_tune = false, quiet = false, progress = false, no_figures = false, resume = false,
        tune_only = false, slurm = false;
   int jobs = 1, threads = 0;
@@ -487,18 +607,30 @@ int RunEval(int argc, char** argv) {
                  "writes OUTDIR/shards/shard-II-of-NN.jsonl and no report (see --merge)");
   app.add_flag("--tune-only", tune_only,
                "only choose the thresholds (tuning split, else the registered ones) and write "
-               "OUTDIR/thresholds.json with their provenance, for --thresholds");
+               "OUTDIR/thresholds.json with their provenance, for --thresholds. With --shard I/N: "
+               "only the tuning scans whose name hashes to I, each with its threshold sweep, to "
+               "OUTDIR/tune-shards/shard-II-of-NN.jsonl (see --tune-merge)");
   app.add_option("--thresholds", thresholds_file,
                  "use the thresholds of this file (from --tune-only) instead of tuning");
+  app.add_option("--tune-merge", tune_merge_dir,
+                 "choose the thresholds from the tuning shards of this output folder (every tuning "
+                 "scan once, same options and build) exactly as one --tune-only process does: "
+                 "writes OUT/thresholds.json and OUT/threshold_sweep.csv");
   app.add_option("--merge", merge_dir,
                  "merge the shard logs of this output folder into one report (results.json, CSV, "
                  "Markdown, HTML); the shards' gates are used unless --require is given");
   app.add_flag("--slurm", slurm,
-               "submit the evaluation as Slurm jobs (tuning, an array of --array-size shards, a "
-               "merge and a watch job that resubmits failed shards) and exit; see OUTDIR/slurm/");
+               "submit the evaluation as Slurm jobs (a tuning array of --tune-array-size shards and "
+               "a tune-merge job, an array of --array-size shards, a merge and a watch job that "
+               "resubmits failed shards) and exit; see OUTDIR/slurm/");
   app.add_option("--array-size", slurm_options.array_size, "--slurm: number of shards (array tasks)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  app.add_option("--tune-array-size", slurm_options.tune_array_size,
+                 "--slurm: tuning shards (array tasks); 0 = --array-size, at most one per tuning "
+                 "scan (without a tuning split: one --tune-only job)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   app.add_option("--partition", slurm_options.partition, "--slurm: partition of every job");
   app.add_option("--sbatch-arg", slurm_options.sbatch_args,
                  "--slurm: extra sbatch argument for every job, e.g. --sbatch-arg=--time=30 (repeatable)");
@@ -512,6 +644,14 @@ int RunEval(int argc, char** argv) {
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
 
   if (!watch_dir.empty()) return WatchSlurmEval(watch_dir);
+  if (!tune_merge_dir.empty()) {
+    if (!datasets.empty() || slurm || !shard_arg.empty() || resume || tune_only || !merge_dir.empty()) {
+      std::fprintf(stderr, "ironkit eval: --tune-merge OUT takes no DATASET, --slurm, --shard, --resume, "
+                           "--tune-only or --merge\n");
+      return 2;
+    }
+    return RunTuneMerge(tune_merge_dir, quiet);
+  }
   if (!merge_dir.empty()) {
     if (!datasets.empty() || slurm || !shard_arg.empty() || resume || tune_only) {
       std::fprintf(stderr, "ironkit eval: --merge OUT takes no DATASET, --slurm, --shard, --resume or --tune-only\n");
@@ -535,10 +675,6 @@ int RunEval(int argc, char** argv) {
   }
   if (slurm && (!shard_arg.empty() || tune_only)) {
     std::fprintf(stderr, "ironkit eval: --slurm makes the shards itself (no --shard or --tune-only)\n");
-    return 2;
-  }
-  if (tune_only && !shard_arg.empty()) {
-    std::fprintf(stderr, "ironkit eval: --tune-only and --shard do not go together\n");
     return 2;
   }
   if (!thresholds_file.empty() && tune_only) {
@@ -626,8 +762,15 @@ int RunEval(int argc, char** argv) {
   if (slurm) {
     std::vector<std::string> out_dirs;
     for (const eval::Dataset& set : sets) out_dirs.push_back(out_of(set));
+    // Tuning shards: one per tuning scan at most (a shard without scans would be a wasted job).
+    int tune_shards = 0;
+    if (thresholds_file.empty() && !tune.empty()) {
+      const int scans = static_cast<int>(eval::ReadDataset(tune).scans.size());
+      const int asked = slurm_options.tune_array_size > 0 ? slurm_options.tune_array_size : slurm_options.array_size;
+      tune_shards = std::max(1, std::min(asked, scans));
+    }
     return SubmitEvalToSlurm(outdir, out_dirs, ArgsWithoutSlurm(argc, argv), !thresholds_file.empty(),
-                             app.count("--threads") > 0, slurm_options);
+                             tune_shards, app.count("--threads") > 0, slurm_options);
   }
 
   // Options per descriptor: the detector's defaults, then --config, then --set.
@@ -718,7 +861,7 @@ int RunEval(int argc, char** argv) {
       th.sweep_csv = sweep.lexically_normal().lexically_relative(fs::absolute(outdir).lexically_normal()).string();
     }
     have_thresholds = true;
-  } else if (resume && fs::exists(own_thresholds, ec)) {
+  } else if (resume && shard.whole() && fs::exists(own_thresholds, ec)) {
     nlohmann::json fp;
     Thresholds previous = ReadThresholdsFile(own_thresholds, &fp);
     if (eval::JsonDifferences(fp, tuning_fingerprint).empty()) {
@@ -741,8 +884,13 @@ int RunEval(int argc, char** argv) {
     }
     th.tuning_split = tune;
   }
+  if (tune_only && !shard.whole() && tune.empty()) {
+    std::fprintf(stderr, "ironkit eval: --tune-only --shard I/N needs a tuning split (--tune DIR, or a sibling "
+                         "folder 'tune'); without one --tune-only alone writes the registered thresholds\n");
+    return 2;
+  }
   if (!tune.empty() && !have_thresholds) {
-    const eval::Dataset tune_set = eval::ReadDataset(tune);
+    eval::Dataset tune_set = eval::ReadDataset(tune);
     eval::EvalOptions tune_options = options;
     eval::SweepOptions sweep;
     sweep.step = sweep_step;
@@ -751,6 +899,58 @@ int RunEval(int argc, char** argv) {
     tune_options.on_scan_done = [&](std::size_t done, std::size_t total, const eval::ScanEval& s) {
       log::Progress("[eval] tuning " + Bar(done, total) + " " + s.entry.name + " " + s.status);
     };
+    if (!shard.whole()) {
+      // A tuning shard: its scans (by the same name hash as evaluation shards), each with its
+      // sweep, to OUT/tune-shards/; `--tune-merge OUT` chooses the thresholds from all shards.
+      const std::string log_path = eval::TuneShardLogPath(outdir, shard);
+      fs::create_directories(fs::path(log_path).parent_path(), ec);
+      nlohmann::json fingerprint = tuning_fingerprint;
+      fingerprint["registered"] = ChoicesJson(th.choices);
+      fingerprint["tuning_manifest"] = tune_set.manifest_json;
+      std::vector<eval::DatasetScan> mine;
+      for (const eval::DatasetScan& e : tune_set.scans)
+        if (eval::ShardOf(e.name, shard.count) == shard.index) mine.push_back(e);
+      LogStart start;
+      if (!ResumeLog(log_path, fingerprint, shard, mine, outdir, resume, &start)) return 2;
+      tune_set.scans.clear();
+      for (const eval::DatasetScan& e : mine)
+        if (!start.finished.count(e.name)) tune_set.scans.push_back(e);
+      eval::ResultsLogWriter writer(
+          log_path,
+          {{"kind", "header"},
+           {"format", 1},
+           {"fingerprint", fingerprint},
+           {"shard", {{"index", shard.index}, {"count", shard.count}}},
+           {"dataset_path", fs::absolute(tune).lexically_normal().string()},
+           {"dataset_root", tune},
+           {"tuning_split_arg", tune},
+           {"descriptors", descriptors},
+           {"scans_in_shard", mine.size()},
+           {"resumed_scans", start.finished.size()},
+           {"command", command},
+           {"machine", MachineJson(eval::DetectMachine())},
+           {"started_utc", UtcNow()}},
+          start.keep_bytes);
+      tune_options.on_scan_done = [&](std::size_t done, std::size_t, const eval::ScanEval& s) {
+        writer.Append(eval::ScanEvalToJson(s, outdir));
+        log::Progress("[eval] tuning " + Bar(start.finished.size() + done, mine.size()) + " " + s.entry.name +
+                      " " + s.status);
+      };
+      log::Info("tuning shard " + shard.Label() + " of " + tune + ": " + std::to_string(tune_set.scans.size()) +
+                " of its " + std::to_string(mine.size()) + " scans to do");
+      const eval::DatasetEval ran = eval::EvaluateDataset(tune_set, tune_options);
+      if (ran.interrupted) {
+        std::fprintf(stderr, "ironkit eval: %s during tuning shard %s; every finished scan is in %s; the same "
+                             "command with --resume continues\n",
+                     StopSignals::Name().c_str(), shard.Label().c_str(), log_path.c_str());
+        return StopSignals::ExitCode();
+      }
+      writer.Append({{"kind", "done"}, {"scans", mine.size()}, {"finished_utc", UtcNow()}});
+      if (!quiet)
+        std::printf("tuning shard %s: %zu scans (%zu from the log) -> %s; then `ironkit eval --tune-merge %s`\n",
+                    shard.Label().c_str(), mine.size(), start.finished.size(), log_path.c_str(), outdir.c_str());
+      return 0;
+    }
     log::Info("tuning thresholds on " + tune + " (" + std::to_string(tune_set.scans.size()) + " scans)");
     const eval::DatasetEval tuned = eval::EvaluateDataset(tune_set, tune_options);
     if (tuned.interrupted) {
@@ -759,57 +959,12 @@ int RunEval(int argc, char** argv) {
                    StopSignals::Name().c_str(), tuned.scans.size(), tune_set.scans.size());
       return StopSignals::ExitCode();
     }
-    std::map<std::string, std::vector<eval::SweepRow>> rows;
-    std::map<std::string, std::vector<std::vector<eval::Scores>>> per_scan;
-    std::vector<std::string> names;
-    std::set<std::string> not_a_band;
-    for (const eval::ScanEval& s : tuned.scans) {
-      if (!s.evaluated) continue;
-      names.push_back(s.entry.name);
-      for (const std::string& d : descriptors) {
-        per_scan[d].push_back(s.descriptors.at(d).sweep);
-        if (!s.descriptors.at(d).sweep_reproduces_run) not_a_band.insert(d);
-      }
-    }
-    th.tuning_scans = static_cast<int>(names.size());
-    for (const std::string& d : descriptors) {
-      if (not_a_band.count(d)) {
-        // Its own region stage ignores the band (e.g. absolute heights): nothing to tune.
-        per_scan.erase(d);
-        th.choices[d].source += " (own region stage, not a band on its image: not tuned)";
-        log::Info("tuning: " + d + " has its own region stage; it keeps its registered thresholds");
-        continue;
-      }
-      rows[d] = eval::AggregateSweep(tune_options.sweep_grid, per_scan[d]);
-      const std::optional<eval::SweepRow> best = eval::BestThresholds(rows[d]);
-      if (eval::KeepsPaperThresholds(d)) continue;  // the method under test: the paper's
-      if (!best) {
-        log::Warning("tuning: no scored scan for " + d + "; it keeps its registered thresholds");
-        continue;
-      }
-      char source[256];
-      std::snprintf(source, sizeof(source), "tuned on %s (%d scans; best mean JSI there %.4f)",
-                    tune.c_str(), th.tuning_scans, *best->mean_jsi);
-      th.choices[d] = {best->thresholds, source};
-    }
-    th.sweep_csv = "threshold_sweep.csv";
-    eval::WriteTextFile((fs::path(outdir) / th.sweep_csv).string(),
-                        eval::SweepCsv(tune_options.sweep_grid, rows, names, per_scan));
+    ChooseFromSweeps(tuned.scans, descriptors, tune_options.sweep_grid, tune, outdir, &th);
   }
   for (const auto& [d, c] : th.choices) options.thresholds[d] = c.thresholds;
   if (thresholds_file.empty() && shard.whole())
-    eval::WriteTextFile(own_thresholds,
-                        ThresholdsFileJson(th, tuning_fingerprint, command)
-                                .dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
-  if (tune_only) {
-    if (!quiet) {
-      std::printf("thresholds -> %s\n", own_thresholds.c_str());
-      for (const auto& [d, c] : th.choices)
-        std::printf("  %-18s %.2f .. %.2f  (%s)\n", d.c_str(), c.thresholds.lower, c.thresholds.upper,
-                    c.source.c_str());
-    }
-    return 0;
-  }
+    WriteThresholdsFile(own_thresholds, th, tuning_fingerprint, command, quiet || !tune_only);
+  if (tune_only) return 0;
 
   Figures figures;
 #ifdef IRONKIT_HAVE_RENDER
@@ -857,33 +1012,9 @@ int RunEval(int argc, char** argv) {
     for (const eval::DatasetScan& e : set.scans)
       if (shard.whole() || eval::ShardOf(e.name, shard.count) == shard.index) mine.push_back(e);
     const std::string log_path = eval::ResultsLogPath(out, shard);
-    std::map<std::string, eval::ScanEval> finished;
-    std::optional<std::size_t> keep_bytes;
-    if (resume && fs::exists(log_path, ec)) {
-      const eval::ResultsLog previous = eval::ReadResultsLog(log_path);
-      for (const std::string& w : previous.warnings) log::Warning(w);
-      const nlohmann::json& h = previous.header();
-      std::vector<std::string> diff = eval::JsonDifferences(h.value("fingerprint", nlohmann::json()), fingerprint);
-      if (h.value("shard", nlohmann::json()) != nlohmann::json{{"index", shard.index}, {"count", shard.count}})
-        diff.insert(diff.begin(), "shard: " + h.value("shard", nlohmann::json()).dump() + " vs " + shard.Label());
-      if (!diff.empty()) {
-        std::fprintf(stderr,
-                     "ironkit eval: --resume: %s was written with other options, build or thresholds "
-                     "(log vs this run):%s\n  resume with the same command, or run without --resume "
-                     "(or with another -o) to start over\n",
-                     log_path.c_str(), DiffLines(diff).c_str());
-        return 2;
-      }
-      for (const eval::DatasetScan& e : mine) {
-        auto it = previous.scans.find(e.name);
-        if (it != previous.scans.end()) finished.emplace(e.name, eval::ScanEvalFromJson(it->second, e, out));
-      }
-      keep_bytes = previous.good_bytes;
-      log::Info("--resume: " + std::to_string(finished.size()) + " of " + std::to_string(mine.size()) +
-                " scans already in " + log_path);
-    } else if (resume) {
-      log::Info("--resume: no results log " + log_path + " yet; starting from the first scan");
-    }
+    LogStart start;
+    if (!ResumeLog(log_path, fingerprint, shard, mine, out, resume, &start)) return 2;
+    const std::map<std::string, eval::ScanEval>& finished = start.finished;
     eval::Dataset todo = set;
     todo.scans.clear();
     for (const eval::DatasetScan& e : mine)
@@ -902,7 +1033,7 @@ int RunEval(int argc, char** argv) {
         {"report", ReportInputsJson(inputs, gates, reference, figures)},
         {"machine", MachineJson(inputs.machine)},
         {"started_utc", UtcNow()}};
-    eval::ResultsLogWriter writer(log_path, header, keep_bytes);
+    eval::ResultsLogWriter writer(log_path, header, start.keep_bytes);
 
     eval::EvalOptions run = options;
     run.should_stop = &StopSignals::Stopped;

@@ -125,11 +125,54 @@ void SubmitRound(Submission& s, const std::string& tasks, const std::string& aft
   s.j["merge_job"] = merge;
 }
 
+// The tuning array of `tasks` and its tune-merge job (afterok). Returns the tune-merge job id.
+std::string SubmitTuning(Submission& s, const std::string& tasks) {
+  const fs::path dir = s.Dir();
+  const std::string array = Sbatch(s, "tune", {"--array=" + tasks, Log(s, "tune-%A_%a.out")}, (dir / "tune.sh").string());
+  Record(s, "tune", array,
+         "array " + tasks + " of " + std::to_string(s.j.at("tune_shards").get<int>()) +
+             " tuning shards: --tune-only --shard -> " + s.j.at("out").get<std::string>() + "/tune-shards/");
+  const std::string merge = Sbatch(s, "tune-merge",
+                                   {"--dependency=afterok:" + array, "--kill-on-invalid-dep=yes", Log(s, "tune-merge-%j.out")},
+                                   (dir / "tune-merge.sh").string());
+  Record(s, "tune-merge", merge, "after the tuning array succeeds: --tune-merge -> " + s.j.at("thresholds").get<std::string>());
+  return merge;
+}
+
+// Shards 1..n of which a log (logs_of(i)) is missing or incomplete.
+template <typename LogsOf>
+std::vector<int> IncompleteShards(int n, const LogsOf& logs_of) {
+  std::vector<int> incomplete;
+  for (int i = 1; i <= n; ++i) {
+    bool done = true;
+    for (const std::string& log : logs_of(i)) {
+      std::error_code ec;
+      if (!fs::exists(log, ec)) {
+        done = false;
+        continue;
+      }
+      try {
+        if (!eval::ReadResultsLog(log).complete) done = false;
+      } catch (const Error&) {
+        done = false;
+      }
+    }
+    if (!done) incomplete.push_back(i);
+  }
+  return incomplete;
+}
+
+std::string TaskList(const std::vector<int>& tasks) {
+  std::string s;
+  for (int i : tasks) s += (s.empty() ? "" : ",") + std::to_string(i);
+  return s;
+}
+
 }  // namespace
 
 int SubmitEvalToSlurm(const std::string& outdir, const std::vector<std::string>& out_dirs,
-                      const std::vector<std::string>& eval_args, bool has_thresholds_file, bool has_threads,
-                      const SlurmOptions& options) {
+                      const std::vector<std::string>& eval_args, bool has_thresholds_file, int tune_shards,
+                      bool has_threads, const SlurmOptions& options) {
   std::error_code ec;
   const fs::path out = fs::absolute(outdir).lexically_normal();
   const fs::path dir = out / "slurm";
@@ -149,8 +192,16 @@ int SubmitEvalToSlurm(const std::string& outdir, const std::vector<std::string>&
   const std::string thresholds = (out / "thresholds.json").string();
   const std::string threads = has_threads ? "" : " --threads \"${SLURM_CPUS_PER_TASK:-1}\"";
   const std::string base = Quote(exe) + " eval " + QuoteAll(eval_args);
-  if (!has_thresholds_file)
+  if (!has_thresholds_file && tune_shards > 0) {
+    WriteScript((dir / "tune.sh").string(),
+                "# one array task = one tuning shard (its tuning scans with their threshold sweeps);\n"
+                "# --resume: a resubmitted task redoes only its unfinished scans\n"
+                "exec " + base + " --tune-only --resume --shard \"${SLURM_ARRAY_TASK_ID}/" +
+                    std::to_string(tune_shards) + "\"" + threads);
+    WriteScript((dir / "tune-merge.sh").string(), "exec " + Quote(exe) + " eval --tune-merge " + Quote(out.string()));
+  } else if (!has_thresholds_file) {
     WriteScript((dir / "tune.sh").string(), "exec " + base + " --tune-only" + threads);
+  }
   WriteScript((dir / "shard.sh").string(),
               "# one array task = one shard; --resume: a resubmitted task redoes only its unfinished scans\n"
               "exec " + base + (has_thresholds_file ? "" : " --thresholds " + Quote(thresholds)) +
@@ -169,6 +220,7 @@ int SubmitEvalToSlurm(const std::string& outdir, const std::vector<std::string>&
          {"slurm_dir", dir.string()},
          {"out_dirs", abs_dirs},
          {"shards", n},
+         {"tune_shards", has_thresholds_file ? 0 : tune_shards},
          {"cwd", fs::current_path().string()},
          {"sbatch_args", sbatch_args},
          {"resubmits_left", options.max_resubmits},
@@ -177,7 +229,9 @@ int SubmitEvalToSlurm(const std::string& outdir, const std::vector<std::string>&
   std::ofstream(dir / "jobs.txt", std::ios::trunc);
   try {
     std::string after;
-    if (!has_thresholds_file) {
+    if (!has_thresholds_file && tune_shards > 0) {
+      after = SubmitTuning(s, "1-" + std::to_string(tune_shards));
+    } else if (!has_thresholds_file) {
       after = Sbatch(s, "tune", {Log(s, "tune-%j.out")}, (dir / "tune.sh").string());
       Record(s, "tune", after, "--tune-only -> " + thresholds);
     }
@@ -196,36 +250,39 @@ int SubmitEvalToSlurm(const std::string& outdir, const std::vector<std::string>&
 int WatchSlurmEval(const std::string& outdir) {
   Submission s = LoadSubmission(outdir);
   const int n = s.j.at("shards").get<int>();
-  std::vector<int> incomplete;
-  for (int i = 1; i <= n; ++i) {
-    bool done = true;
-    for (const json& d : s.j.at("out_dirs")) {
-      const std::string log = eval::ResultsLogPath(d.get<std::string>(), {i, n});
-      std::error_code ec;
-      if (!fs::exists(log, ec)) {
-        done = false;
-        continue;
-      }
-      try {
-        if (!eval::ReadResultsLog(log).complete) done = false;
-      } catch (const Error&) {
-        done = false;
-      }
-    }
-    if (!done) incomplete.push_back(i);
-  }
+  const std::vector<int> incomplete = IncompleteShards(n, [&](int i) {
+    std::vector<std::string> logs;
+    for (const json& d : s.j.at("out_dirs")) logs.push_back(eval::ResultsLogPath(d.get<std::string>(), {i, n}));
+    return logs;
+  });
   const std::string merge = s.j.value("merge_job", "");
   int status = 0;
   const std::string state = merge.empty() ? "" : Capture("squeue -h -j " + merge + " -o '%T %r'", &status);
   const std::string thresholds = s.j.value("thresholds", "");
   std::error_code ec;
-  if (!thresholds.empty() && !fs::exists(thresholds, ec)) {
-    if (!merge.empty()) Capture("scancel " + merge, &status);
-    std::fprintf(stderr, "ironkit eval --slurm-watch: %s is missing: the tuning job failed (see %s/logs); "
-                         "nothing resubmitted\n", thresholds.c_str(), s.Dir().c_str());
-    return 1;
-  }
   try {
+    if (!thresholds.empty() && !fs::exists(thresholds, ec)) {
+      if (!merge.empty()) Capture("scancel " + merge, &status);
+      // A tuning array: resubmit its incomplete tasks (--resume), the tune merge and every shard.
+      const int t = s.j.value("tune_shards", 0);
+      const std::vector<int> tune_incomplete = t == 0 ? std::vector<int>{} : IncompleteShards(t, [&](int i) {
+        return std::vector<std::string>{eval::TuneShardLogPath(s.j.at("out").get<std::string>(), {i, t})};
+      });
+      const int left = s.j.value("resubmits_left", 0);
+      if (tune_incomplete.empty() || left <= 0) {
+        std::fprintf(stderr, "ironkit eval --slurm-watch: %s is missing: the tuning %s failed (see %s/logs); "
+                             "nothing resubmitted\n", thresholds.c_str(),
+                     t == 0 ? "job" : tune_incomplete.empty() ? "merge job" : "array (no resubmits left)",
+                     s.Dir().c_str());
+        return 1;
+      }
+      s.j["resubmits_left"] = left - 1;
+      std::printf("tuning shard(s) %s of %d did not complete: resubmitting them with --resume, then the tune "
+                  "merge and every shard (%d resubmit(s) left)\n", TaskList(tune_incomplete).c_str(), t, left - 1);
+      SubmitRound(s, "1-" + std::to_string(n), SubmitTuning(s, TaskList(tune_incomplete)));
+      SaveSubmission(s);
+      return 0;
+    }
     if (incomplete.empty()) {
       const bool merge_waiting = state.find("PENDING") != std::string::npos ||
                                  state.find("RUNNING") != std::string::npos ||
@@ -247,8 +304,7 @@ int WatchSlurmEval(const std::string& outdir) {
       SaveSubmission(s);
       return 0;
     }
-    std::string tasks;
-    for (int i : incomplete) tasks += (tasks.empty() ? "" : ",") + std::to_string(i);
+    const std::string tasks = TaskList(incomplete);
     if (!merge.empty()) Capture("scancel " + merge, &status);  // its dependency failed
     const int left = s.j.value("resubmits_left", 0);
     if (left <= 0) {

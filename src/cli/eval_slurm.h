@@ -1,9 +1,12 @@
-// `ironkit eval ... --slurm`: the evaluation as Slurm jobs. One tuning job (`--tune-only`,
-// writes OUT/thresholds.json), a job array of shards (`--shard I/N --resume --thresholds
-// OUT/thresholds.json`) after it, a merge job (`--merge OUT`) after the array (afterok), and a
-// watch job after the array (afterany) that resubmits the shards whose results log is not
-// complete (each redoes only its unfinished scans) with a new merge and watch job, at most
-// --max-resubmits times. Job scripts, ids and logs live in OUT/slurm/.
+// `ironkit eval ... --slurm`: the evaluation as Slurm jobs. A tuning array (`--tune-only
+// --resume --shard I/T`, each task writes OUT/tune-shards/shard-II-of-TT.jsonl) and a
+// tune-merge job after it (afterok; `--tune-merge OUT` writes OUT/thresholds.json); without a
+// tuning split one `--tune-only` job instead. Then a job array of shards (`--shard I/N --resume
+// --thresholds OUT/thresholds.json`) after the tuning, a merge job (`--merge OUT`) after the
+// array (afterok), and a watch job after the array (afterany) that resubmits the shards (or
+// the tuning shards, when the thresholds are missing) whose results log is not complete (each
+// redoes only its unfinished scans) with the jobs after them, at most --max-resubmits times.
+// Job scripts, ids and logs live in OUT/slurm/.
 #pragma once
 
 #include <string>
@@ -13,16 +16,19 @@ namespace ironkit::cli {
 
 struct SlurmOptions {
   int array_size = 4;     // shards = array tasks
+  int tune_array_size = 0;  // tuning shards; 0 = array_size (the caller caps it by the tuning scans)
   std::string partition;  // "" = the cluster's default
   std::vector<std::string> sbatch_args;  // passed to every sbatch, e.g. --time=30
   int max_resubmits = 2;  // rounds of resubmitting failed shards
 };
 
 // eval_args: the eval command line (without "eval" and the Slurm options); out_dirs: the
-// output folder of each dataset (one: outdir). Prints the job ids. Returns the exit code.
+// output folder of each dataset (one: outdir); tune_shards: tasks of the tuning array (0: one
+// --tune-only job, e.g. without a tuning split; unused with a thresholds file). Prints the job
+// ids. Returns the exit code.
 int SubmitEvalToSlurm(const std::string& outdir, const std::vector<std::string>& out_dirs,
                       const std::vector<std::string>& eval_args, bool has_thresholds_file,
-                      bool has_threads, const SlurmOptions& options);
+                      int tune_shards, bool has_threads, const SlurmOptions& options);
 
 // `ironkit eval --slurm-watch OUT` (the watch job): resubmits incomplete shards, or a merge
 // job when every shard is complete but the merge job was cancelled. Returns the exit code.
