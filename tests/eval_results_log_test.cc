@@ -401,9 +401,11 @@ TEST_F(EvalResumeCli, ShardedTuningThenTuneMergeEqualsOneProcessTuning) {
   for (int i = 1; i <= 3; ++i) {
     const fs::path log = sharded / kTuneShardsFolder / ShardSpec{i, 3}.FileStem().append(".jsonl");
     lines += ScanLines(log);
-    for (const std::string& l : Lines(ReadText(log)))
-      if (l.find("\"kind\":\"scan\"") != std::string::npos)
+    for (const std::string& l : Lines(ReadText(log))) {
+      if (l.find("\"kind\":\"scan\"") != std::string::npos) {
         EXPECT_EQ(json::parse(l)["descriptors"]["rsd"]["sweep"].size(), 210u);
+      }
+    }
   }
   EXPECT_EQ(lines, 5);
   ASSERT_EQ(Run("--tune-merge " + sharded.string(), &err), 0) << err;

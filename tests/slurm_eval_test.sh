@@ -2,10 +2,12 @@
 # ctest `slurm_eval` (label slurm): `ironkit eval --slurm` on a real one-node Slurm cluster.
 # Starts munged, slurmctld and slurmd (Debian 12's munge + slurm-wlm, installed by
 # scripts/install-deps.sh) in a scratch folder with their own socket, ports, state and logs;
-# generates 24 small scans (+ 2 tuning scans) with `ironkit synth`; then
-#   1. evaluates them in one process and as a Slurm array of 4 shards (tune job, array,
-#      merge job afterok, watch job afterany): the merged report equals the one-process run
-#      (results.json and results.csv, but timings, machine, command and notes);
+# generates 24 small scans (+ 6 tuning scans) with `ironkit synth`; then
+#   1. evaluates them in one process and as Slurm jobs: a tuning array of 4 tuning shards, a
+#      tune-merge job (afterok), an array of 4 shards after it, a merge job afterok, a watch job
+#      afterany. The tuning ran as 4 array tasks, its thresholds file and sweep equal the
+#      one-process run's (but command, machine and date), and the merged report equals the
+#      one-process run (results.json and results.csv, but timings, machine, command and notes);
 #   2. submits again and kills one array task mid-way (scancel, after its first finished scan):
 #      the watch job resubmits that shard with --resume, which redoes only its unfinished scans,
 #      and the new merge job's report equals the one-process run again.
@@ -94,10 +96,11 @@ for _ in $(seq 100); do sinfo -h -o %T 2>/dev/null | grep -q idle && break; slee
 sinfo -h -o %T | grep -q idle || fail "the node did not come up idle"
 echo "cluster up: $(sinfo -h -o '%P %D %T %c')"
 
-# --- data: 24 small scans, 2 tuning scans ---
+# --- data: 24 small scans, 6 tuning scans ---
 "$IRONKIT" synth "$SCRATCH/data" --preset mixed --count 24 --points 15000 -q
-"$IRONKIT" synth "$SCRATCH/tune" --preset tune --count 2 --seed 5 --points 15000 -q
-COMMON=("$SCRATCH/data" --tune "$SCRATCH/tune" --descriptors wild,height --no-figures -q)
+"$IRONKIT" synth "$SCRATCH/tune" --preset tune --count 6 --seed 5 --points 15000 -q
+# surface_variation: a baseline that is tuned (wild keeps the paper's band, height is no band)
+COMMON=("$SCRATCH/data" --tune "$SCRATCH/tune" --descriptors wild,height,surface_variation --no-figures -q)
 t0=$(date +%s.%N)
 "$IRONKIT" eval "${COMMON[@]}" -o "$SCRATCH/one"
 echo "one process: $(awk "BEGIN {print $(date +%s.%N) - $t0}") s"
@@ -146,6 +149,35 @@ grep -q "^merge job [0-9]*" "$SCRATCH/s1.submit" || fail "no merge job id printe
 wait_merged "$SCRATCH/s1" 240
 echo "slurm array of 4: $(awk "BEGIN {print $(date +%s.%N) - $t0}") s"
 compare "$SCRATCH/s1" || fail "run 1"
+# The tuning ran as an array of 4 tasks (one log per task, one tuning shard log each, every
+# tuning scan once) and the tune merge chose what one process chose.
+grep -q "^tune [0-9]* array 1-4 of 4 tuning shards" "$SCRATCH/s1/slurm/jobs.txt" || fail "no tuning array: $(cat "$SCRATCH/s1/slurm/jobs.txt")"
+grep -q "^tune-merge [0-9]*" "$SCRATCH/s1/slurm/jobs.txt" || fail "no tune-merge job"
+tune_array=$(awk '/^tune / {print $2; exit}' "$SCRATCH/s1/slurm/jobs.txt")
+for i in 1 2 3 4; do
+  [ -f "$SCRATCH/s1/slurm/logs/tune-${tune_array}_$i.out" ] || fail "no log of tuning array task ${tune_array}_$i"
+done
+"$PY" - "$SCRATCH/one" "$SCRATCH/s1" <<'EOF' || fail "run 1: the tuning"
+import glob, json, sys
+one, s1 = sys.argv[1], sys.argv[2]
+logs = sorted(glob.glob(s1 + "/tune-shards/shard-*-of-04.jsonl"))
+assert len(logs) == 4, logs
+scans = []
+for f in logs:
+    lines = [json.loads(l) for l in open(f)]
+    assert lines[-1]["kind"] == "done", f + " incomplete"
+    scans += [l["scan"] for l in lines if l["kind"] == "scan"]
+assert len(scans) == len(set(scans)) == 6, scans
+def stable(d):
+    j = json.load(open(d + "/thresholds.json"))
+    for k in ("command", "machine", "created_utc"): j.pop(k)
+    return j
+a, b = stable(one), stable(s1)
+assert a == b, f"thresholds differ:\n{a}\n{b}"
+assert a["thresholds"]["surface_variation"]["source"].startswith("tuned on"), a["thresholds"]
+assert open(one + "/threshold_sweep.csv").read() == open(s1 + "/threshold_sweep.csv").read(), "sweep differs"
+print("tuning array of 4 == one process:", {d: (t["lower"], t["upper"]) for d, t in a["thresholds"].items()})
+EOF
 [ "$(grep -c '^shards' "$SCRATCH/s1/slurm/jobs.txt")" = 1 ] || fail "run 1 resubmitted shards though none failed"
 
 # --- 2. one task killed mid-way, resubmitted with --resume (up to 3 tries to catch one) ---
