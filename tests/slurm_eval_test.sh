@@ -10,7 +10,9 @@
 #      one-process run (results.json and results.csv, but timings, machine, command and notes);
 #   2. submits again and kills one array task mid-way (scancel, after its first finished scan):
 #      the watch job resubmits that shard with --resume, which redoes only its unfinished scans,
-#      and the new merge job's report equals the one-process run again.
+#      and the new merge job's report equals the one-process run again;
+#   3. submits again and cancels tuning task 1 at once: the watch job resubmits that tuning
+#      shard, the tune merge and every shard, and the report and thresholds equal one process.
 # Every wait is bounded; the daemons are stopped by pid when the script ends. Exits 77 (ctest:
 # skipped) with a message when the Slurm or munge binaries are absent or not run as root.
 # Usage: slurm_eval_test.sh IRONKIT_BINARY   (IRONKIT_KEEP_SCRATCH=1 keeps the scratch folder)
@@ -132,6 +134,30 @@ print("merged == one process:", len(a["scans"]), "scans,",
 EOF
 }
 
+check_tuning() {  # OUT: every tuning scan once in 4 complete tuning shard logs; thresholds == one process
+  "$PY" - "$SCRATCH/one" "$1" <<'EOF'
+import glob, json, sys
+one, s1 = sys.argv[1], sys.argv[2]
+logs = sorted(glob.glob(s1 + "/tune-shards/shard-*-of-04.jsonl"))
+assert len(logs) == 4, logs
+scans = []
+for f in logs:
+    lines = [json.loads(l) for l in open(f)]
+    assert lines[-1]["kind"] == "done", f + " incomplete"
+    scans += [l["scan"] for l in lines if l["kind"] == "scan"]
+assert len(scans) == len(set(scans)) == 6, scans
+def stable(d):
+    j = json.load(open(d + "/thresholds.json"))
+    for k in ("command", "machine", "created_utc"): j.pop(k)
+    return j
+a, b = stable(one), stable(s1)
+assert a == b, f"thresholds differ:\n{a}\n{b}"
+assert a["thresholds"]["surface_variation"]["source"].startswith("tuned on"), a["thresholds"]
+assert open(one + "/threshold_sweep.csv").read() == open(s1 + "/threshold_sweep.csv").read(), "sweep differs"
+print("tuning array of 4 == one process:", {d: (t["lower"], t["upper"]) for d, t in a["thresholds"].items()})
+EOF
+}
+
 wait_merged() {  # OUT TIMEOUT_S: the merge wrote the report and no job is left
   local deadline=$(($(date +%s) + $2))
   while [ "$(date +%s)" -lt "$deadline" ]; do
@@ -157,27 +183,7 @@ tune_array=$(awk '/^tune / {print $2; exit}' "$SCRATCH/s1/slurm/jobs.txt")
 for i in 1 2 3 4; do
   [ -f "$SCRATCH/s1/slurm/logs/tune-${tune_array}_$i.out" ] || fail "no log of tuning array task ${tune_array}_$i"
 done
-"$PY" - "$SCRATCH/one" "$SCRATCH/s1" <<'EOF' || fail "run 1: the tuning"
-import glob, json, sys
-one, s1 = sys.argv[1], sys.argv[2]
-logs = sorted(glob.glob(s1 + "/tune-shards/shard-*-of-04.jsonl"))
-assert len(logs) == 4, logs
-scans = []
-for f in logs:
-    lines = [json.loads(l) for l in open(f)]
-    assert lines[-1]["kind"] == "done", f + " incomplete"
-    scans += [l["scan"] for l in lines if l["kind"] == "scan"]
-assert len(scans) == len(set(scans)) == 6, scans
-def stable(d):
-    j = json.load(open(d + "/thresholds.json"))
-    for k in ("command", "machine", "created_utc"): j.pop(k)
-    return j
-a, b = stable(one), stable(s1)
-assert a == b, f"thresholds differ:\n{a}\n{b}"
-assert a["thresholds"]["surface_variation"]["source"].startswith("tuned on"), a["thresholds"]
-assert open(one + "/threshold_sweep.csv").read() == open(s1 + "/threshold_sweep.csv").read(), "sweep differs"
-print("tuning array of 4 == one process:", {d: (t["lower"], t["upper"]) for d, t in a["thresholds"].items()})
-EOF
+check_tuning "$SCRATCH/s1" || fail "run 1: the tuning"
 [ "$(grep -c '^shards' "$SCRATCH/s1/slurm/jobs.txt")" = 1 ] || fail "run 1 resubmitted shards though none failed"
 
 # --- 2. one task killed mid-way, resubmitted with --resume (up to 3 tries to catch one) ---
@@ -231,4 +237,20 @@ assert len(scans) == len(set(scans)) == heads[0]["scans_in_shard"], "a scan redo
 assert heads[1]["resumed_scans"] >= 1, "the resumed task redid the finished scans"
 print(f"shard resumed: {heads[1]['resumed_scans']} of {len(scans)} scans kept from the killed task")
 EOF
+
+# --- 3. a tuning task cancelled: the watch job resubmits it, the tune merge and the shards ---
+for attempt in 1 2 3; do
+  rm -rf "$SCRATCH/s3"
+  "$IRONKIT" eval "${COMMON[@]}" -o "$SCRATCH/s3" --slurm --array-size 4 >"$SCRATCH/s3.submit"
+  tune_array=$(awk '/^tune job/ {print $3; exit}' "$SCRATCH/s3.submit" | tr -d :)
+  scancel "${tune_array}_1"
+  wait_merged "$SCRATCH/s3" 240
+  grep -q "^tune [0-9]* array 1 of 4 tuning shards" "$SCRATCH/s3/slurm/jobs.txt" && break
+  echo "attempt $attempt: tuning task 1 finished before the cancel landed; again"
+done
+grep -q "^tune [0-9]* array 1 of 4 tuning shards" "$SCRATCH/s3/slurm/jobs.txt" ||
+  fail "tuning shard 1 was not resubmitted: $(cat "$SCRATCH/s3/slurm/jobs.txt")"
+compare "$SCRATCH/s3" || fail "run 3"
+check_tuning "$SCRATCH/s3" || fail "run 3: the tuning"
+echo "tuning task cancelled and resubmitted: $(grep -c '^tune ' "$SCRATCH/s3/slurm/jobs.txt") tuning submissions, report == one process"
 echo "PASS"
