@@ -177,6 +177,35 @@ TEST_F(Cli, LeanCommandsMapNoImageOrRenderLibrary) {
   EXPECT_EQ(std::find(images.begin(), images.end(), "libvtk"), images.end());
 }
 
+// --preset paper (perceive) and --perception-preset paper (iron) share one helper: the preset
+// runs WiLD, the user's --set applies on top of it, and another detector or preset is a usage error.
+TEST_F(Cli, PaperPresetRunsWildUnderTheUsersSetAndRefusesAnotherDetector) {
+  const std::string scan = Path("never_read.ply") + " -o " + Path("p") + " --up 0,0,1 --print-options";
+  const auto options = [&](const std::string& args) {
+    const RunResult r = RunIronkit("perceive " + scan + " " + args);
+    EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.output;
+    return nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  };
+  const nlohmann::json wild = options("--detector wild");
+  const nlohmann::json paper = options("--preset paper");
+  const nlohmann::json paper_set = options("--preset paper --set region.lower_threshold=0.31");
+  EXPECT_EQ(paper["detector"], "wild");
+  EXPECT_NE(paper, wild);  // the preset changes some deviation of the README table
+  EXPECT_EQ(paper_set["region"]["lower_threshold"], 0.31);
+  nlohmann::json without_set = paper_set;
+  without_set["region"]["lower_threshold"] = paper["region"]["lower_threshold"];
+  EXPECT_EQ(without_set, paper);  // the user's --set changed that option only
+  for (const std::string& args :
+       {"perceive " + scan + " --preset foo", "perceive " + scan + " --preset paper --detector height",
+        "iron -o " + Path("i") + " -q --perception-preset foo",
+        "iron -o " + Path("i") + " -q --perception-preset paper --detector rsd"}) {
+    const RunResult r = RunIronkit(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find("preset"), std::string::npos) << r.output;
+  }
+}
+
 // A coarse KinectFusion scan (5 mm voxel, ~4 mm vertex spacing): the paper's fixed 5 mm
 // Euclidean tolerance no longer links neighbouring vertices; the spacing-scaled tolerance
 // keeps the garment. The up axis comes from the synth dataset.json beside the scan.

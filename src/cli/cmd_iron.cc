@@ -8,7 +8,6 @@
 
 #include "cli/cli_common.h"
 #include "cli/commands.h"
-#include "perception/presets.h"
 #include "perception/detectors.h"
 #include "cli/perceive_output.h"
 #include "control/arm_log.h"
@@ -154,18 +153,9 @@ int RunIron(int argc, char** argv) {
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress); rc >= 0) return rc;
   cfg.reach_centre = Eigen::Vector2d(reach[0], reach[1]);
   cfg.seed = scene_seed;
-  if (!perception_preset.empty()) {
-    if (perception_preset != "paper" ||
-        (detector_opt->count() > 0 && detector != PresetDetector(perception_preset))) {
-      std::fprintf(stderr, "ironkit iron: --perception-preset %s%s\n", perception_preset.c_str(),
-                   perception_preset != "paper" ? " is unknown (known: paper)" : " runs --detector wild only");
-      return 2;
-    }
-    detector = PresetDetector(perception_preset);
-    std::vector<std::string> with_preset = PresetAssignments(perception_preset);
-    with_preset.insert(with_preset.end(), perception_set.begin(), perception_set.end());
-    perception_set = with_preset;
-  }
+  if (!ApplyPerceptionPreset("iron", "--perception-preset", perception_preset, detector_opt->count() > 0, &detector,
+                             &perception_set))
+    return 2;
 
   if (arm.rfind("recorded:", 0) == 0) return Replay(arm.substr(9), tolerance);
   if (arm != "mock") {

@@ -19,7 +19,6 @@
 #include "io/depth_frame.h"
 #include "io/scan_io.h"
 #include "perception/detectors.h"
-#include "perception/presets.h"
 #include "perception/options_json.h"
 #include "perception/pipeline.h"
 #ifdef IRONKIT_HAVE_RENDER
@@ -224,17 +223,7 @@ int RunPerceive(int argc, char** argv) {
     }
   }
 #endif
-  if (!preset.empty()) {
-    if (preset != "paper" || (!detector.empty() && detector != PresetDetector(preset))) {
-      std::fprintf(stderr, "ironkit perceive: --preset %s%s\n", preset.c_str(),
-                   preset != "paper" ? " is unknown (known: paper)" : " runs --detector wild only");
-      return 2;
-    }
-    detector = PresetDetector(preset);
-    std::vector<std::string> with_preset = PresetAssignments(preset);
-    with_preset.insert(with_preset.end(), settings.begin(), settings.end());
-    settings = with_preset;
-  }
+  if (!ApplyPerceptionPreset("perceive", "--preset", preset, !detector.empty(), &detector, &settings)) return 2;
   const bool up_from_dataset = UpComesFromDataset(up, config, settings);
   // The options of one scan: its dataset.json may give the up axis.
   const auto options_for = [&](const std::string& scan_path) {

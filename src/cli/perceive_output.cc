@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "io/scan_io.h"
 #include "perception/detectors.h"
 #include "perception/options_json.h"
+#include "perception/presets.h"
 #include "perception/result_json.h"
 
 namespace ironkit::cli {
@@ -119,6 +121,21 @@ bool ParseFiniteNumber(const std::string& text, double* out) {
   const double v = std::strtod(text.c_str(), &stop);
   if (stop == text.c_str() || *stop != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
   *out = v;
+  return true;
+}
+
+bool ApplyPerceptionPreset(const std::string& command, const std::string& option, const std::string& preset,
+                           bool detector_given, std::string* detector, std::vector<std::string>* settings) {
+  if (preset.empty()) return true;
+  if (preset != "paper" || (detector_given && *detector != PresetDetector(preset))) {
+    std::fprintf(stderr, "ironkit %s: %s %s%s\n", command.c_str(), option.c_str(), preset.c_str(),
+                 preset != "paper" ? " is unknown (known: paper)" : " runs --detector wild only");
+    return false;
+  }
+  *detector = PresetDetector(preset);
+  std::vector<std::string> with_preset = PresetAssignments(preset);
+  with_preset.insert(with_preset.end(), settings->begin(), settings->end());
+  *settings = std::move(with_preset);
   return true;
 }
 

@@ -25,6 +25,14 @@ PerceptionOptions LoadPerceptionOptions(const std::string& detector, const std::
                                         const std::string& robot_from_scan_file, const std::string& up,
                                         int threads);
 
+// --preset NAME (perceive) / --perception-preset NAME (iron), shared: the preset's detector,
+// and its assignments ahead of the user's --set ones (which so apply on top). A no-op for "".
+// detector_given: --detector was on the command line (it must then be the preset's).
+// Returns false after one usage line on stderr ("ironkit CMD: OPTION NAME is unknown (known:
+// paper)" or "... runs --detector wild only"): the command then exits 2.
+bool ApplyPerceptionPreset(const std::string& command, const std::string& option, const std::string& preset,
+                           bool detector_given, std::string* detector, std::vector<std::string>* settings);
+
 // "x,y,z" as three finite numbers, nothing else (no fourth value, no trailing junk).
 // @throws Error naming `flag` and the text.
 Eigen::Vector3d ParseVector3(const std::string& text, const std::string& flag);
