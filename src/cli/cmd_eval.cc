@@ -777,6 +777,13 @@ int RunEval(int argc, char** argv) {
   eval::EvalOptions options;
   options.descriptors = descriptors;
   options.labels.field = label_field;
+  try {  // an option error, before any scan is read
+    options.labels.Check();
+  } catch (const Error& e) {
+    std::fprintf(stderr, "ironkit eval: --label-field '%s': %s\n", EscapeInvalidUtf8(label_field, true).c_str(),
+                 e.what());
+    return 2;
+  }
   options.jobs = jobs;
   // Without --up, a config or --set plane.up: the dataset's up where it has one, else auto.
   const std::string up_default = UpComesFromDataset(up, config, settings) ? "auto" : up;

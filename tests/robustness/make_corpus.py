@@ -263,7 +263,9 @@ case("bench_dense_4e9", ["bench", "--dense", "4000000000"], None, (2,))
 os.makedirs(path("eval_ds"), exist_ok=True)
 write("eval_ds/s.ply", ply(V))
 case("eval_label_field_x", ["eval", path("eval_ds"), "-o", "{dir}/out/eval_x", "-q", "--no-tune", "--no-figures",
-                            "--descriptors", "height", "--label-field", "x"], None, (1, 2))
+                            "--descriptors", "height", "--label-field", "x"], None, (2,))
+case("eval_label_field_empty", ["eval", path("eval_ds"), "-o", "{dir}/out/eval_x", "-q", "--no-tune", "--no-figures",
+                                "--descriptors", "height", "--label-field", ""], None, (2,))
 case("render_range_nan", ["render", good, "--figure", "wild3d", "-o", "{dir}/out/r.png", "--range", "nan,nan", "-q"],
      None, (1, 2))
 case("render_size_overflow", ["render", good, "--figure", "scene", "-o", "{dir}/out/r.png", "--size", "99999999999x2"],
