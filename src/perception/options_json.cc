@@ -48,6 +48,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("plane.min_board_width", o.plane.min_board_width);
   f("plane.max_iterations", o.plane.max_iterations);
   f("plane.voxel_size", o.plane.voxel_size);
+  f("plane.refine_distance", o.plane.refine_distance);
   f("plane.choice", o.plane.choice);
   f("segmentation.clusters", o.segmentation.clusters);
   f("segmentation.min_garment_thickness", o.segmentation.min_garment_thickness);

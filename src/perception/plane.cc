@@ -4,6 +4,7 @@
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
@@ -30,6 +31,8 @@ void PlaneOptions::Check() const {
   IRONKIT_CHECK_OPTION(min_board_width >= 0 && std::isfinite(min_board_width), "plane.min_board_width", min_board_width, ">= 0 m");
   IRONKIT_CHECK_OPTION(max_iterations >= 1 && max_iterations <= 10000000, "plane.max_iterations", max_iterations,
                        "in [1, 1e7]");
+  IRONKIT_CHECK_OPTION(refine_distance >= 0 && refine_distance <= distance_threshold, "plane.refine_distance",
+                       refine_distance, "in [0, plane.distance_threshold] (0 = no refit)");
   IRONKIT_CHECK_OPTION(voxel_size >= 0, "plane.voxel_size", voxel_size, ">= 0 (0 = no downsampling)");
 }
 
@@ -89,6 +92,39 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr Without(const pcl::PointCloud<pcl::PointXYZ>
   pcl::PointCloud<pcl::PointXYZ>::Ptr rest(new pcl::PointCloud<pcl::PointXYZ>);
   extract.filter(*rest);
   return rest;
+}
+
+// Refit of the chosen plane (options.refine_distance). RANSAC's own least-squares fit uses
+// every point within 2 cm, so a shelf beside the board, cloth hanging over its edge or the
+// feet of objects tilt it (1-5 degrees measured on household scans); a trimmed least-squares
+// refit cannot recover from such a tilt (over a 1.2 m board only a strip stays in a thin
+// band). So: take the points within distance_threshold of the plane, run RANSAC with the thin
+// band refine_distance among planes within 10 degrees of it (the board cover and the garment
+// top are both such thin, parallel layers), least squares on its inliers; twice, since the
+// first pass may start from a strip. Keeps the last good fit when support runs out.
+Eigen::Vector4d RefinePlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const Eigen::Vector4d& plane,
+                            int min_inliers, const PlaneOptions& options) {
+  if (options.refine_distance <= 0) return plane;
+  Eigen::Vector4d current = plane;
+  for (int round = 0; round < 2; ++round) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr band(new pcl::PointCloud<pcl::PointXYZ>);
+    const Eigen::Vector3f n = current.head<3>().cast<float>();
+    const float d = static_cast<float>(current[3]);
+    for (const auto& p : *cloud)
+      if (std::abs(n.dot(p.getVector3fMap()) + d) <= options.distance_threshold) band->push_back(p);
+    if (band->size() < static_cast<std::size_t>(std::max(3, min_inliers))) break;
+    pcl::SACSegmentation<pcl::PointXYZ> seg;
+    PlaneOptions thin = options;
+    thin.distance_threshold = options.refine_distance;
+    ConfigureRansac(pcl::SACMODEL_PERPENDICULAR_PLANE, thin, &seg);
+    seg.setAxis(n);
+    seg.setEpsAngle(10.0 * M_PI / 180.0);
+    pcl::PointIndices inliers;
+    const auto refined = SegmentNextPlane(seg, band, min_inliers, &inliers);
+    if (!refined) break;
+    current = refined->head<3>().dot(current.head<3>()) < 0 ? Eigen::Vector4d(-*refined) : *refined;
+  }
+  return current;
 }
 
 }  // namespace
@@ -198,7 +234,8 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
                             : std::abs(candidates[i][3]) < std::abs(candidates[best][3]);
     if (better) best = i;
   }
-  result.coefficients = candidates[best];
+  result.coefficients = RefinePlane(work, candidates[best], min_inliers_work, options);
+  if (result.coefficients.head<3>().dot(up) < options.min_up_alignment) result.coefficients = candidates[best];
   result.found = true;
   const Eigen::Vector3f n = result.coefficients.head<3>().cast<float>();
   const float d = static_cast<float>(result.coefficients[3]);

@@ -52,6 +52,13 @@ struct PlaneOptions {
   // RANSAC runs on a voxel-downsampled copy (authors: 1 cm) for speed; the final inliers are
   // taken on the full cloud with distance_threshold.
   double voxel_size = 0.01;
+  // Not in the paper: the chosen plane is refitted (PCL's least-squares plane) on the points
+  // within a band that halves from distance_threshold down to this width. RANSAC's own fit
+  // uses every point within 2 cm: cloth hanging over the board's edge, the feet of objects and
+  // fusion ripple then tilt the board frame by 1-5 degrees on cluttered scenes (measured on
+  // synthetic household scans against their true frame), and a tilted frame turns into a
+  // false relief ramp at the garment's rim. 0 = the paper (RANSAC's fit as it is).
+  double refine_distance = 0.005;  // m
   // RANSAC sampling is deterministic: PCL's sample-consensus models draw from their own
   // generator with a fixed seed (12345), not from a global RNG.
   // Paper rule: the highest aligned plane (largest mean height along up). The authors' code

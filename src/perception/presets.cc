@@ -17,6 +17,7 @@ const std::vector<PresetSetting>& PaperPresetSettings() {
       {"plane.same_surface_distance", "0", "not in the paper: no fold-plane merge"},
       {"plane.estimate_up", "", "known up: kept (--up or dataset.json; estimated only without)"},
       {"plane.min_board_area", "0", "any aligned plane"},
+      {"plane.refine_distance", "0", "RANSAC's own least-squares fit on its 2 cm inliers"},
       {"plane.min_board_width", "0", "any aligned plane"},
       {"max_object_height", "1000", "not in the paper: nothing excluded under tall objects"},
       {"segmentation.clusters", "2", "k = kG + kB = 2"},

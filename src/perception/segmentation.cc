@@ -347,7 +347,8 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   // the cells standing proud of the board's lower plane and the rest.
   const bool one_colour = std::all_of(candidates.begin(), candidates.end(),
                                       [&](std::uint32_t i) { return colors[i] == colors[candidates.front()]; });
-  const KMeansResult clusters = !paper && one_colour && options.clusters == 2
+  const bool depth_only_split = !paper && one_colour && options.clusters == 2;
+  const KMeansResult clusters = depth_only_split
                                     ? KMeansResult{ProudCellLabels(points_board, candidates, options.depth_only_min_lift), {}, 0.0}
                                     : KMeans(f, km);
   result.cluster_of = clusters.labels;
@@ -390,7 +391,16 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     log::Debug("[perceive]   cluster " + std::to_string(c) + ": " + std::to_string(count[c]) + " points, mean height " +
                std::to_string(count[c] ? centroid[c].z() : 0.0) + " m");
   if (rule == GarmentRule::kProudOfCover) {
-    const std::vector<int> level = ClusterLevels(points_board, candidates, clusters.labels, options);
+    std::vector<int> level = ClusterLevels(points_board, candidates, clusters.labels, options);
+    // Depth only: the split is already the geometric evidence (cells standing proud of the
+    // board's lower plane). A thin garment's rim is smoothed by the fusion, so the step along
+    // the boundary can stay under min_garment_thickness (0.54 mm measured on a 1.8 mm trouser
+    // leg of the household set) while the two sides' mean heights differ by the full
+    // thickness: then the mean lift decides, for a substantial proud side only.
+    if (depth_only_split && level[0] == level[1] && level[0] != kNoLevel &&
+        static_cast<double>(count[1]) >= options.min_cluster_share * static_cast<double>(candidates.size()) &&
+        centroid[1].z() - centroid[0].z() >= std::max(options.min_garment_thickness, options.depth_only_min_lift))
+      level[1] = level[0] + 1;
     int lowest = 1 << 30;
     for (int c = 0; c < options.clusters; ++c)
       if (count[c] > 0 && level[c] != kNoLevel) lowest = std::min(lowest, level[c]);
