@@ -184,5 +184,29 @@ TEST(FindBoardPlane, ASmallBoxTopAboveTheBoardIsNotTheBoard) {
   EXPECT_NEAR(-FindBoardPlane(points, o).coefficients[3], 1.0, 0.01);
 }
 
+TEST(FindBoardPlane, RefitKeepsTheBoardLevelBesideAShelfAndUnderHangingCloth) {
+  // z-up board 1.2 x 0.4 m at 0.9 m with a garment 3 mm proud on it, cloth hanging 2 cm down
+  // over its front edge, and a level shelf 1.5 cm higher 5 cm behind it: inside RANSAC's 2 cm
+  // band all of it pulls the least-squares fit; the refit must stay level and on the board (the
+  // largest connected level surface; a shelf larger than the board would win: a known limit).
+  std::vector<Vec3f> points;
+  AddPlane({0, 0, 0.9}, {0, 0, 1}, 1.2, 0.4, &points, 1);
+  AddPlane({0, 0, 0.903}, {0, 0, 1}, 0.6, 0.3, &points, 2);
+  AddPlane({0, 0.45, 0.915}, {0, 0, 1}, 0.6, 0.4, &points, 4);
+  for (double x = -0.3; x < 0.3; x += 0.003)
+    for (double t = 0; t < 0.03; t += 0.002) points.emplace_back(x, -0.2 - 0.3 * t, 0.9 - 0.7 * t);
+  PlaneOptions o;
+  o.min_inlier_fraction = 0.01;
+  const auto tilt_deg = [](const PlaneResult& r) { return std::acos(std::min(1.0, r.coefficients[2])) * 180 / M_PI; };
+  const PlaneResult refined = FindBoardPlane(points, o);
+  ASSERT_TRUE(refined.found);
+  EXPECT_LT(tilt_deg(refined), 0.1);
+  EXPECT_NEAR(-refined.coefficients[3], 0.9015, 0.003);  // the board and the garment on it, not the shelf
+  o.refine_distance = 0;  // the paper: RANSAC's own fit
+  const PlaneResult plain = FindBoardPlane(points, o);
+  ASSERT_TRUE(plain.found);
+  EXPECT_GT(tilt_deg(plain), 0.3) << "the scene no longer tilts RANSAC's fit: the test proves nothing";
+}
+
 }  // namespace
 }  // namespace ironkit

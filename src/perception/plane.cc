@@ -95,36 +95,115 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr Without(const pcl::PointCloud<pcl::PointXYZ>
 }
 
 // Refit of the chosen plane (options.refine_distance). RANSAC's own least-squares fit uses
-// every point within 2 cm, so a shelf beside the board, cloth hanging over its edge or the
-// feet of objects tilt it (1-5 degrees measured on household scans); a trimmed least-squares
-// refit cannot recover from such a tilt (over a 1.2 m board only a strip stays in a thin
-// band). So: take the points within distance_threshold of the plane, run RANSAC with the thin
-// band refine_distance among planes within 10 degrees of it (the board cover and the garment
-// top are both such thin, parallel layers), least squares on its inliers; twice, since the
-// first pass may start from a strip. Keeps the last good fit when support runs out.
+// every point within 2 cm, so a shelf beside the board, cloth hanging over its edge or the feet
+// of objects tilt it (1-5 degrees measured on household scans). A thin-band RANSAC or a
+// trimmed least-squares refit is not enough: a plane tilted to graze both the board and a
+// level shelf 1.5 cm higher gets support from a strip of each (measured: 1.7 degrees left).
+// Level surfaces (board cover, garment top, shelf) all share the true normal, so:
+//   1. orientation: the normal near the candidate's (within about 4 degrees) that makes the
+//      heights of the candidate's band points most concentrated (sharpest histogram),
+//      coarse then fine;
+//   2. height: among the windows holding a level surface, the one whose points cover the
+//      largest connected region (the board and the garment on it, not a shelf beside it);
+//   3. PCL's least-squares plane on that window's points.
+// Returns `plane` unchanged when the band holds too few points.
 Eigen::Vector4d RefinePlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const Eigen::Vector4d& plane,
                             int min_inliers, const PlaneOptions& options) {
   if (options.refine_distance <= 0) return plane;
-  Eigen::Vector4d current = plane;
-  for (int round = 0; round < 2; ++round) {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr band(new pcl::PointCloud<pcl::PointXYZ>);
-    const Eigen::Vector3f n = current.head<3>().cast<float>();
-    const float d = static_cast<float>(current[3]);
-    for (const auto& p : *cloud)
-      if (std::abs(n.dot(p.getVector3fMap()) + d) <= options.distance_threshold) band->push_back(p);
-    if (band->size() < static_cast<std::size_t>(std::max(3, min_inliers))) break;
-    pcl::SACSegmentation<pcl::PointXYZ> seg;
-    PlaneOptions thin = options;
-    thin.distance_threshold = options.refine_distance;
-    ConfigureRansac(pcl::SACMODEL_PERPENDICULAR_PLANE, thin, &seg);
-    seg.setAxis(n);
-    seg.setEpsAngle(10.0 * M_PI / 180.0);
-    pcl::PointIndices inliers;
-    const auto refined = SegmentNextPlane(seg, band, min_inliers, &inliers);
-    if (!refined) break;
-    current = refined->head<3>().dot(current.head<3>()) < 0 ? Eigen::Vector4d(-*refined) : *refined;
+  const Eigen::Vector3d n0 = plane.head<3>().normalized();
+  const double d0 = plane[3];
+  pcl::PointCloud<pcl::PointXYZ>::Ptr band(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : *cloud)
+    if (std::abs(n0.dot(p.getVector3fMap().cast<double>()) + d0) <= options.distance_threshold) band->push_back(p);
+  if (band->size() < static_cast<std::size_t>(std::max(3, min_inliers))) return plane;
+  const Eigen::Vector3d u = n0.unitOrthogonal(), v = n0.cross(u);
+  const double bin = options.refine_distance / 5;
+  const int window = 5;
+  // Heights along n(a, b) = normalise(n0 + a u + b v): (most points in one window, its start).
+  std::vector<int> hist;
+  const auto heights_along = [&](const Eigen::Vector3d& n, std::vector<double>* h) {
+    h->resize(band->size());
+    for (std::size_t i = 0; i < band->size(); ++i) (*h)[i] = n.dot((*band)[i].getVector3fMap().cast<double>());
+  };
+  std::vector<double> h;
+  // Sharpness of the height distribution: the sum of squares of a 1 mm histogram with linear
+  // (two-bin) votes. Several level surfaces (board, garment, a shelf) each make a sharp peak
+  // at the true normal; the most-points-in-one-window score was beaten by a plane grazing a
+  // strip of each (household scan with a large shelf 1.5 cm above the board: 1.6 degrees).
+  std::vector<double> soft;
+  const auto concentration = [&](const Eigen::Vector3d& n, double*) {
+    heights_along(n, &h);
+    const auto [mn, mx] = std::minmax_element(h.begin(), h.end());
+    const double fine = options.refine_distance / 5;
+    const int bins = static_cast<int>((*mx - *mn) / fine) + 2;
+    if (bins > 100000) return 0.0;  // degenerate spread; never chosen
+    soft.assign(bins, 0.0);
+    for (double x : h) {
+      const double t = (x - *mn) / fine;
+      const int k = static_cast<int>(t);
+      soft[k] += 1.0 - (t - k), soft[k + 1] += t - k;
+    }
+    double sum = 0;
+    for (double c : soft) sum += c * c;
+    return sum;
+  };
+  const auto normal_at = [&](double a, double b) { return Eigen::Vector3d(n0 + a * u + b * v).normalized(); };
+  double best_a = 0, best_b = 0;
+  double best_score = concentration(n0, nullptr);
+  for (const double step : {0.005, 0.0005}) {
+    const double ca = best_a, cb = best_b;
+    const int reach = step > 0.001 ? 14 : 10;  // +-0.07 (4 deg) coarse, +-0.005 fine
+    for (int i = -reach; i <= reach; ++i)
+      for (int j = -reach; j <= reach; ++j) {
+        const double score = concentration(normal_at(ca + i * step, cb + j * step), nullptr);
+        if (score > best_score) best_score = score, best_a = ca + i * step, best_b = cb + j * step;
+      }
   }
-  return current;
+  const Eigen::Vector3d n = normal_at(best_a, best_b);
+  // Level surfaces: windows of the height histogram holding at least min_inliers points, each
+  // a local maximum; the one whose points cover the largest connected region wins.
+  heights_along(n, &h);
+  const auto [mn_it, mx_it] = std::minmax_element(h.begin(), h.end());
+  const double mn = *mn_it;
+  const int bins = static_cast<int>((*mx_it - mn) / bin) + 1;
+  hist.assign(bins, 0);
+  for (double x : h) ++hist[static_cast<int>((x - mn) / bin)];
+  std::vector<int> sums(bins, 0);  // sums[k] = points in bins [k, k + window)
+  for (int k = 0; k < bins; ++k)
+    for (int w = 0; w < window && k + w < bins; ++w) sums[k] += hist[k + w];
+  double best_area = -1, best_lo = mn;
+  for (int k = 0; k < bins; ++k) {
+    if (sums[k] < std::max(3, min_inliers)) continue;
+    bool peak = true;
+    for (int o = -window; o <= window && peak; ++o)
+      if (o != 0 && k + o >= 0 && k + o < bins && (sums[k + o] > sums[k] || (sums[k + o] == sums[k] && o < 0))) peak = false;
+    if (!peak) continue;
+    const double lo = mn + k * bin, hi = lo + window * bin;
+    std::vector<Eigen::Vector2f> xy;
+    for (std::size_t i = 0; i < band->size(); ++i)
+      if (h[i] >= lo && h[i] < hi) {
+        const Eigen::Vector3d p = (*band)[i].getVector3fMap().cast<double>();
+        xy.emplace_back(static_cast<float>(u.dot(p)), static_cast<float>(v.dot(p)));
+      }
+    OutlineOptions outline_options;
+    outline_options.cell = std::max(0.01, options.voxel_size);
+    const double area = MakeOutline(xy, outline_options).area_m2;
+    if (area > best_area) best_area = area, best_lo = lo;
+  }
+  if (best_area < 0) return plane;
+  pcl::Indices inliers;
+  for (std::size_t i = 0; i < band->size(); ++i)
+    if (h[i] >= best_lo && h[i] < best_lo + window * bin) inliers.push_back(static_cast<int>(i));
+  Eigen::Vector4d out(n.x(), n.y(), n.z(), -(best_lo + 0.5 * window * bin));
+  pcl::SampleConsensusModelPlane<pcl::PointXYZ> model(band);
+  Eigen::VectorXf refined;
+  model.optimizeModelCoefficients(inliers, out.cast<float>(), refined);
+  if (refined.size() == 4 && refined.allFinite() && refined.head<3>().norm() > 1e-6f) {
+    refined /= refined.head<3>().norm();
+    if (refined.head<3>().cast<double>().dot(n0) < 0) refined = -refined;
+    out = refined.cast<double>();
+  }
+  return out;
 }
 
 }  // namespace
