@@ -53,7 +53,7 @@ TEST(GarmentCandidates, ObjectsStandingOnTheBoardAreNotGarment) {
       points.emplace_back(0.7 + 0.04 * std::cos(a), 0.2 + 0.04 * std::sin(a), z);
   points.emplace_back(2.0f, 0.2f, 0.003f);  // outside the outline
   std::size_t excluded = 0;
-  const auto c = GarmentCandidates(points, o, -0.01, 0.10, 2.0, &excluded);
+  const auto c = GarmentCandidates(points, o, -0.01, 0.10, 2.0, 0.01, &excluded);
   std::size_t garment = 0;
   for (std::uint32_t i : c) {
     EXPECT_LT(points[i].x(), 0.5f) << "a bottle point at " << points[i].transpose();
@@ -61,6 +61,27 @@ TEST(GarmentCandidates, ObjectsStandingOnTheBoardAreNotGarment) {
   }
   EXPECT_EQ(garment, Rectangle(0.1, 0.1, 0.3, 0.2).size());
   EXPECT_GT(excluded, 0u);
+}
+
+TEST(GarmentCandidates, AnIronsBodyBelowTheGarmentHeightIsNotGarmentButAWrinkleIs) {
+  const Outline o = MakeOutline(Rectangle(0, 0, 1.0, 0.4), OutlineOptions());
+  std::vector<Vec3f> points;
+  for (const auto& p : Rectangle(0.05, 0.05, 0.4, 0.3)) points.emplace_back(p.x(), p.y(), 0.003f);  // garment
+  // A wrinkle 1.5 cm high on the garment, away from the iron.
+  for (const auto& p : Rectangle(0.2, 0.1, 0.04, 0.2)) points.emplace_back(p.x(), p.y(), 0.015f);
+  // An iron: a sole 25 x 10 cm, 2-3 cm high, 3 cm beside the garment; a 4 x 4 cm handle up to 13 cm.
+  for (const auto& p : Rectangle(0.6, 0.15, 0.25, 0.1)) points.emplace_back(p.x(), p.y(), 0.025f);
+  for (double z = 0.03; z < 0.13; z += 0.005)
+    for (const auto& p : Rectangle(0.7, 0.18, 0.04, 0.04)) points.emplace_back(p.x(), p.y(), static_cast<float>(z));
+  const auto count = [&](double skirt, float x_lo, float x_hi, float z_lo) {
+    std::size_t excluded = 0, n = 0;
+    for (std::uint32_t i : GarmentCandidates(points, o, -0.01, 0.10, 2.0, skirt, &excluded))
+      n += points[i].x() >= x_lo && points[i].x() < x_hi && points[i].z() >= z_lo;
+    return n;
+  };
+  EXPECT_EQ(count(0.01, 0.55f, 1.0f, 0.0f), 0u) << "the iron's sole stayed a garment candidate";
+  EXPECT_GT(count(0.0, 0.55f, 1.0f, 0.0f), 500u) << "without the skirt rule the sole should stay (the test proves nothing)";
+  EXPECT_EQ(count(0.01, 0.19f, 0.25f, 0.01f), Rectangle(0.2, 0.1, 0.04, 0.2).size()) << "the wrinkle was lost";
 }
 
 }  // namespace

@@ -60,7 +60,7 @@ Outline MakeOutline(const std::vector<Eigen::Vector2f>& xy, const OutlineOptions
 
 std::vector<std::uint32_t> GarmentCandidates(const std::vector<Vec3f>& points_board, const Outline& outline,
                                              double min_height, double max_height, double tall_height,
-                                             std::size_t* excluded_tall) {
+                                             double skirt_height, std::size_t* excluded_tall) {
   std::vector<std::uint32_t> out;
   if (outline.mask.empty()) return out;
   // Cells with something tall above them, grown by one cell (the object's skirt).
@@ -74,6 +74,21 @@ std::vector<std::uint32_t> GarmentCandidates(const std::vector<Vec3f>& points_bo
   for (const Vec3f& p : points_board)
     if (p.z() > max_height && p.z() < tall_height && cell_of(p, &c, &r)) tall.at<std::uint8_t>(r, c) = 255;
   cv::dilate(tall, tall, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  if (skirt_height > 0 && cv::countNonZero(tall) > 0) {
+    // The object's body: raised cells connected to the tall ones.
+    cv::Mat raised = cv::Mat::zeros(tall.size(), CV_8U);
+    for (const Vec3f& p : points_board)
+      if (p.z() >= skirt_height && p.z() <= max_height && cell_of(p, &c, &r)) raised.at<std::uint8_t>(r, c) = 255;
+    cv::Mat labels;
+    const int n = cv::connectedComponents(raised | tall, labels, 8, CV_32S);
+    std::vector<char> touches(n, 0);
+    for (int y = 0; y < tall.rows; ++y)
+      for (int x = 0; x < tall.cols; ++x)
+        if (tall.at<std::uint8_t>(y, x)) touches[labels.at<int>(y, x)] = 1;
+    for (int y = 0; y < tall.rows; ++y)
+      for (int x = 0; x < tall.cols; ++x)
+        if (touches[labels.at<int>(y, x)] && labels.at<int>(y, x) > 0) tall.at<std::uint8_t>(y, x) = 255;
+  }
   std::size_t excluded = 0;
   for (std::size_t i = 0; i < points_board.size(); ++i) {
     const Vec3f& p = points_board[i];

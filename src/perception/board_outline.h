@@ -36,9 +36,10 @@ Outline MakeOutline(const std::vector<Eigen::Vector2f>& xy, const OutlineOptions
 // a tall object or a wall: top-view cells holding any point between max_height and
 // `tall_height` above the board are excluded together with their neighbours (an iron or a
 // bottle standing on the board, a wall at its back edge). Counts of what was excluded go to
-// *excluded_tall.
+// *excluded_tall. With skirt_height > 0, cells whose highest point is at least skirt_height
+// above the board and that connect to an excluded cell are excluded too (the object's body).
 std::vector<std::uint32_t> GarmentCandidates(const std::vector<Vec3f>& points_board, const Outline& outline,
                                              double min_height, double max_height, double tall_height,
-                                             std::size_t* excluded_tall);
+                                             double skirt_height, std::size_t* excluded_tall);
 
 }  // namespace ironkit

@@ -35,6 +35,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("threads", o.threads);
   f("max_garment_height", o.max_garment_height);
   f("max_object_height", o.max_object_height);
+  f("object_skirt_height", o.object_skirt_height);
   f("plane.distance_threshold", o.plane.distance_threshold);
   f("plane.up", o.plane.up);
   f("plane.estimate_up", o.plane.estimate_up);

@@ -104,6 +104,13 @@ struct PerceptionOptions {
   // an iron or a bottle standing on the board, a wall at its back edge, furniture reaching
   // over it. 2 m: a room's height above the board.
   double max_object_height = 2.0;
+  // Not in the paper: an object's body below max_garment_height (an iron's sole and sloping
+  // sides, a bottle's shoulder seen from the side) is not garment either: cells whose highest
+  // point stands at least this far above the board and that connect (8-neighbours) to a cell
+  // under a tall object are excluded too. A held-out household iron left 2,800 points of its
+  // body in the garment (they stood 1-7 cm proud). A wrinkle that touches the object's
+  // footprint goes with it. 0 = only the ring of neighbours around the tall cells.
+  double object_skirt_height = 0.01;
   std::optional<Eigen::Isometry3d> robot_from_scan;
   int threads = 0;
   void Check() const;

@@ -34,6 +34,8 @@ void PerceptionOptions::Check() const {
   region.Check();
   path.Check();
   IRONKIT_CHECK_OPTION(max_garment_height > 0 && std::isfinite(max_garment_height), "max_garment_height", max_garment_height, "> 0");
+  IRONKIT_CHECK_OPTION(object_skirt_height >= 0 && object_skirt_height < max_garment_height, "object_skirt_height",
+                       object_skirt_height, "in [0, max_garment_height) (0 = off)");
   IRONKIT_CHECK_OPTION(max_object_height > max_garment_height && std::isfinite(max_object_height), "max_object_height",
                        max_object_height, "> max_garment_height");
   IRONKIT_CHECK_OPTION(threads >= 0, "threads", threads, ">= 0 (0 = all cores; above the cap: capped)");
@@ -115,7 +117,7 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   const Outline outline = MakeOutline(inliers_xy, OutlineOptions());
   const std::vector<std::uint32_t> candidates =
       GarmentCandidates(points_board, outline, options.segmentation.min_height, options.max_garment_height,
-                        options.max_object_height, &result.excluded_tall_points);
+                        options.max_object_height, options.object_skirt_height, &result.excluded_tall_points);
   std::vector<Rgb> grey;
   SegmentationOptions segmentation = options.segmentation;
   if (!scan.has_colors()) {

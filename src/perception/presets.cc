@@ -20,6 +20,7 @@ const std::vector<PresetSetting>& PaperPresetSettings() {
       {"plane.refine_distance", "0", "RANSAC's own least-squares fit on its 2 cm inliers"},
       {"plane.min_board_width", "0", "any aligned plane"},
       {"max_object_height", "1000", "not in the paper: nothing excluded under tall objects"},
+      {"object_skirt_height", "0", "not in the paper: no object body excluded"},
       {"segmentation.clusters", "2", "k = kG + kB = 2"},
       {"segmentation.rule", "\"highest_centroid\"", "\"spatial location of its centroid\""},
       {"segmentation.random_seed", "", "not in the paper: kept (deterministic)"},
