@@ -288,7 +288,9 @@ TEST_F(EvalResumeCli, InterruptedRunKeepsFinishedScansAndResumeEqualsAnUninterru
   ASSERT_EQ(expected["scans"].size(), 8u);
   EXPECT_EQ(expected["scans"][3]["status"], "labels_unreadable");  // the garbage sidecar
   for (int i = 0; i < 8; ++i)  // the others carry on: read, labelled and scored
-    if (i != 3) EXPECT_TRUE(expected["scans"][i]["labelled_points"].is_number()) << i;
+    if (i != 3) {
+      EXPECT_TRUE(expected["scans"][i]["labelled_points"].is_number()) << i;
+    }
   EXPECT_EQ(ScanLines(whole / "results.jsonl"), 8);
 
   // Interrupt a run with SIGINT once its log holds a finished scan.

@@ -106,7 +106,7 @@ std::vector<std::uint32_t> FillMaskHoles(const std::vector<Vec3f>& points_board,
 
 // 1 for candidates whose 1 cm cell stands at least min_lift above the board's lower plane
 // (a least-squares plane refitted four times on the cells at or below the median residual,
-// so the garment does not pull it up), else 0.
+// so the garment does not pull it up, and not far below the rest of them), else 0.
 std::vector<int> ProudCellLabels(const std::vector<Vec3f>& points_board, const std::vector<std::uint32_t>& candidates,
                                  double min_lift) {
   constexpr double kCell = 0.01;
@@ -146,10 +146,36 @@ std::vector<int> ProudCellLabels(const std::vector<Vec3f>& points_board, const s
     std::vector<double> sorted = residual;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double median = sorted[sorted.size() / 2];
-    for (std::size_t c = 0; c < xyh.size(); ++c) use[c] = residual[c] <= median;
+    // The lower half, without its low outliers: the board's rounded rim and cloth hanging
+    // over the edge (cells 5-17 mm low) pulled the fit down along the front edge, so a flat
+    // strip of cover there stood 1 mm "proud" (held-out depth-only household_09: 4,500 cover
+    // points taken for garment). Cut below the lower half's median - 4 x its robust spread.
+    std::vector<double> lower;
+    for (double r : residual)
+      if (r <= median) lower.push_back(r);
+    std::nth_element(lower.begin(), lower.begin() + lower.size() / 2, lower.end());
+    const double lower_median = lower[lower.size() / 2];
+    for (double& r : lower) r = std::abs(r - lower_median);
+    std::nth_element(lower.begin(), lower.begin() + lower.size() / 2, lower.end());
+    const double floor = lower_median - 4 * 1.4826 * lower[lower.size() / 2];
+    for (std::size_t c = 0; c < xyh.size(); ++c) use[c] = residual[c] <= median && residual[c] >= floor;
   }
+  // Real depth frames are noisier than fused meshes (per-cell spread 0.05-0.1 mm fused, about
+  // 1 mm on a raw Kinect frame): the lift must also clear the cover cells' own spread.
+  std::vector<double> cover;
+  for (std::size_t c = 0; c < xyh.size(); ++c)
+    if (use[c]) cover.push_back(residual[c]);
+  double lift = min_lift;
+  if (cover.size() >= 10) {
+    std::nth_element(cover.begin(), cover.begin() + cover.size() / 2, cover.end());
+    const double m = cover[cover.size() / 2];
+    for (double& r : cover) r = std::abs(r - m);
+    std::nth_element(cover.begin(), cover.begin() + cover.size() / 2, cover.end());
+    lift = std::max(min_lift, 3 * 1.4826 * cover[cover.size() / 2]);
+  }
+  log::Debug("[perceive]   depth-only lift threshold " + std::to_string(lift) + " m");
   for (std::size_t r = 0; r < candidates.size(); ++r)
-    labels[r] = residual[index[key(points_board[candidates[r]])]] >= min_lift ? 1 : 0;
+    labels[r] = residual[index[key(points_board[candidates[r]])]] >= lift ? 1 : 0;
   return labels;
 }
 

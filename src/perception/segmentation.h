@@ -42,9 +42,12 @@ struct SegmentationOptions {
   // unchanged) and kept at 0.8 mm, above a fused mesh's 0.3 mm per-point noise.
   double min_garment_thickness = 0.0008;
   // Depth-only scans (no colour): cells standing this much above the board's lower plane are
-  // garment (ProudCellLabels). Household tuning split: 1 mm found both depth-only garments,
-  // 0.8 mm lost one (IoU 0.96 -> 0).
-  double depth_only_min_lift = 0.001;
+  // garment (ProudCellLabels), or 3 x the cover cells' robust spread when that is larger (raw
+  // depth frames). Household tuning split (seed 1, its two depth-only scans, after the board
+  // refit of session 5): summed garment IoU 1.850 at 0.4-0.5 mm, 1.849 at 0.6, 1.819 at 0.8,
+  // 1.784 at 1 mm; 0.6 mm, the plateau's end farthest from the fused mesh's 0.3-0.45 mm
+  // per-point noise. (Before the refit, 0.8 mm lost a garment: IoU 0.96 -> 0.)
+  double depth_only_min_lift = 0.0006;
   // Clusters smaller than this share of the candidates take no level (neither cover nor
   // garment by themselves; the garment's hole filling and Euclidean cleanup decide them).
   double min_cluster_share = 0.05;
