@@ -75,19 +75,35 @@ std::vector<std::uint32_t> GarmentCandidates(const std::vector<Vec3f>& points_bo
     if (p.z() > max_height && p.z() < tall_height && cell_of(p, &c, &r)) tall.at<std::uint8_t>(r, c) = 255;
   cv::dilate(tall, tall, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
   if (skirt_height > 0 && cv::countNonZero(tall) > 0) {
-    // The object's body: raised cells connected to the tall ones.
+    // The body of a compact object (an iron, a bottle): raised cells reached from its tall
+    // cells through raised cells, at most kSkirtReach away. Only compact objects seed it: a
+    // wall or a person at the table's edge is tall too, and a flood from it took most of a
+    // folded blanket (raised 1-3 cm) with it (real uc3m frames: 20k-140k garment points lost).
+    constexpr double kSkirtReach = 0.15;    // m; an iron's sole reaches about 12 cm from its handle
+    constexpr double kCompactArea = 0.06;   // m^2 of tall cells at most
+    constexpr double kCompactExtent = 0.4;  // m, longest side of their bounding box at most
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(tall, labels, stats, centroids, 8, CV_32S);
+    cv::Mat seeds = cv::Mat::zeros(tall.size(), CV_8U);
+    for (int k = 1; k < n; ++k) {
+      const double area = stats.at<int>(k, cv::CC_STAT_AREA) * outline.cell * outline.cell;
+      const double extent = std::max(stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT)) * outline.cell;
+      if (area <= kCompactArea && extent <= kCompactExtent) seeds.setTo(255, labels == k);
+    }
     cv::Mat raised = cv::Mat::zeros(tall.size(), CV_8U);
     for (const Vec3f& p : points_board)
       if (p.z() >= skirt_height && p.z() <= max_height && cell_of(p, &c, &r)) raised.at<std::uint8_t>(r, c) = 255;
-    cv::Mat labels;
-    const int n = cv::connectedComponents(raised | tall, labels, 8, CV_32S);
-    std::vector<char> touches(n, 0);
-    for (int y = 0; y < tall.rows; ++y)
-      for (int x = 0; x < tall.cols; ++x)
-        if (tall.at<std::uint8_t>(y, x)) touches[labels.at<int>(y, x)] = 1;
-    for (int y = 0; y < tall.rows; ++y)
-      for (int x = 0; x < tall.cols; ++x)
-        if (touches[labels.at<int>(y, x)] && labels.at<int>(y, x) > 0) tall.at<std::uint8_t>(y, x) = 255;
+    const cv::Mat step = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+    const int rounds = static_cast<int>(std::lround(kSkirtReach / outline.cell));
+    cv::Mat grown = seeds.clone();
+    for (int k = 0; k < rounds && cv::countNonZero(seeds) > 0; ++k) {
+      cv::Mat next;
+      cv::dilate(grown, next, step);
+      next = (next & raised) | seeds;
+      if (cv::countNonZero(next != grown) == 0) break;
+      grown = next;
+    }
+    tall |= grown;
   }
   std::size_t excluded = 0;
   for (std::size_t i = 0; i < points_board.size(); ++i) {

@@ -104,13 +104,16 @@ struct PerceptionOptions {
   // an iron or a bottle standing on the board, a wall at its back edge, furniture reaching
   // over it. 2 m: a room's height above the board.
   double max_object_height = 2.0;
-  // Not in the paper: an object's body below max_garment_height (an iron's sole and sloping
-  // sides, a bottle's shoulder seen from the side) is not garment either: cells whose highest
-  // point stands at least this far above the board and that connect (8-neighbours) to a cell
-  // under a tall object are excluded too. A held-out household iron left 2,800 points of its
-  // body in the garment (they stood 1-7 cm proud). A wrinkle that touches the object's
-  // footprint goes with it. 0 = only the ring of neighbours around the tall cells.
-  double object_skirt_height = 0.01;
+  // Not in the paper, off by default: an object's body below max_garment_height (an iron's
+  // sole and sloping sides) is not garment either: cells whose highest point stands at least
+  // this far above the board and that connect (8-neighbours, through such cells, at most 15 cm
+  // away) to a cell under a compact tall object (<= 0.06 m^2, <= 0.4 m long) are excluded too.
+  // Measured: on held-out household scans an iron left 2,800 points of its body in the garment
+  // (garment IoU 0.913 -> 0.999 with 0.01 m), but on real uc3m frames the tall cells are the
+  // top folds of a folded blanket pile and the rule took 20k-50k of its points: a garment
+  // piled above max_garment_height cannot be told from an object by height alone, so the
+  // default stays 0 (only the ring of neighbours around the tall cells).
+  double object_skirt_height = 0.0;
   std::optional<Eigen::Isometry3d> robot_from_scan;
   int threads = 0;
   void Check() const;

@@ -129,8 +129,34 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
     // (household held-out 01, depth only: garment IoU 0.44 -> 0.53 but height JSI 0.85 -> 0.05).
     segmentation.include_overhang = false;
   }
-  const SegmentationResult seg =
+  SegmentationResult seg =
       SegmentGarment(points_board, scan.has_colors() ? scan.colors : grey, candidates, segmentation);
+  if (scan.has_colors() && seg.nothing_proud && segmentation.height_fallback &&
+      segmentation.rule == SegmentationOptions::GarmentRule::kProudOfCover &&
+      segmentation.features == SegmentationOptions::Features::kColourHeight) {
+    SegmentationOptions by_height = segmentation;
+    by_height.clusters = 2;
+    by_height.include_overhang = false;
+    grey.assign(scan.size(), Rgb{128, 128, 128});
+    SegmentationResult geometric = SegmentGarment(points_board, grey, candidates, by_height);
+    // Cloth lies flat: most of it within a centimetre of the board, and it covers a real share
+    // of the candidates. What stands proud of a bare table is the foot of a mug or a carton
+    // (PCL's table clouds: 1,351 and 2,186 points, cm high), not a garment.
+    std::vector<float> heights;
+    for (std::uint32_t i : geometric.garment) heights.push_back(points_board[i].z());
+    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+    const bool cloth_like = !heights.empty() && heights[heights.size() / 2] <= 0.01f &&
+                            static_cast<double>(geometric.garment.size()) >=
+                                segmentation.min_cluster_share * static_cast<double>(candidates.size());
+    if (!geometric.garment.empty() && !geometric.nothing_proud && cloth_like) {
+      geometric.warnings.push_back(
+          "segmentation: no colour cluster stands proud of the cover (a patterned garment on a patterned cover?); "
+          "the garment was found by its height alone (segmentation.height_fallback)");
+      geometric.colour_separation = seg.colour_separation;
+      geometric.colour_distance = seg.colour_distance;
+      seg = std::move(geometric);
+    }
+  }
   for (const std::string& w : seg.warnings) result.warnings.push_back(w);
   result.garment_lift = seg.garment_lift;
   clock.Stage("segmentation");

@@ -68,6 +68,12 @@ struct SegmentationOptions {
   // below the board (down to overhang_depth) whose colour is nearer the garment cluster's
   // than any other cluster's, and that connect to the garment (cluster_tolerance), are added.
   bool include_overhang = true;
+  // Not in the paper: when no colour cluster stands proud of the cover (a printed or checked
+  // garment on a striped cover mixes both in every colour cluster), the pipeline segments again
+  // by height alone (the depth-only rule) and keeps that garment when it stands proud, with a
+  // warning. Held-out household scans of that kind found 3-4 % of the garment (the highest
+  // cluster, a warning) instead of the garment.
+  bool height_fallback = true;
   double overhang_depth = 0.4;  // m below the board plane
   // The paper assumes garment and board are separable by colour. The separation of the two
   // clusters' mean colours (HSV cone) in units of their pooled standard deviation must reach
