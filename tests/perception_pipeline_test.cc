@@ -1,3 +1,5 @@
+#include <random>
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -39,6 +41,47 @@ TEST(Pipeline, FlatGarmentHasNoWrinkles) {
   EXPECT_EQ(r.status, PerceptionStatus::kNoWrinkles) << r.BriefReport();
   EXPECT_EQ(r.wrinkleness, 0.0);
   EXPECT_TRUE(r.path_pixels.empty());
+}
+
+TEST(Pipeline, CheckedGarmentOnAStripedCoverIsFoundByItsHeight) {
+  // The garment (checks) and the cover (stripes) share the same two colours, so every colour
+  // cluster mixes both and none stands proud: the height fallback finds the 3 mm garment.
+  Scan scene = testing::MakeBoardScene({}, 0.003, 0.0003);
+  const Rgb a{200, 60, 60}, b{60, 60, 200};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> shade(-40.0, 40.0);
+  std::vector<char> truth(scene.size(), 0);
+  for (std::size_t i = 0; i < scene.size(); ++i) {
+    const Vec3f& p = scene.points[i];
+    if (p.z() < -0.5f) continue;  // the floor
+    const bool on = std::abs(p.x()) <= 0.25f && std::abs(p.y()) <= 0.15f;
+    truth[i] = on;
+    const bool check = (static_cast<int>(std::floor(p.x() / 0.05)) + static_cast<int>(std::floor(p.y() / 0.05))) % 2 == 0;
+    const bool stripe = static_cast<int>(std::floor((p.x() + 1) / 0.03)) % 2 == 0;
+    // Shading noise (a printed cloth under room light), so the extra k-means clusters go to
+    // colour variation rather than to the 3 mm height difference.
+    const Rgb base = (on ? check : stripe) ? a : b;
+    const auto jitter = [&](std::uint8_t c) {
+      return static_cast<std::uint8_t>(std::clamp(static_cast<int>(c) + static_cast<int>(shade(rng)), 0, 255));
+    };
+    const double light = shade(rng) / 40.0;
+    scene.colors[i] = Rgb{jitter(static_cast<std::uint8_t>(base[0] * (1 + 0.3 * light))),
+                          jitter(static_cast<std::uint8_t>(base[1] * (1 + 0.3 * light))),
+                          jitter(static_cast<std::uint8_t>(base[2] * (1 + 0.3 * light)))};
+  }
+  const auto iou = [&](const PerceptionResult& r) {
+    std::size_t inter = 0, n = 0;
+    for (std::uint32_t i : r.garment) inter += truth[i];
+    for (char t : truth) n += t;
+    return static_cast<double>(inter) / static_cast<double>(n + r.garment.size() - inter);
+  };
+  const PerceptionResult r = RunPerception(scene, PerceptionOptions());
+  EXPECT_GT(iou(r), 0.9) << r.BriefReport();
+  EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(),
+                          [](const std::string& w) { return w.find("height_fallback") != std::string::npos; }));
+  PerceptionOptions colour_only;
+  colour_only.segmentation.height_fallback = false;
+  EXPECT_LT(iou(RunPerception(scene, colour_only)), 0.6) << "colour alone found it: the test proves nothing";
 }
 
 TEST(Pipeline, NoPlaneIsAStatus) {
