@@ -133,9 +133,12 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
       }
       if (result.status == PerceptionStatus::kNoPlane ||
           result.status == PerceptionStatus::kNoGarment) {
-        ++no_scene;
-        no_scene_status = d.status;
-        no_scene_message = result.message;
+        // The scan's status and message are the first detector's (the default one), named:
+        // the last one's was shown before, and the paper preset's segmentation says other things.
+        if (no_scene++ == 0) {
+          no_scene_status = d.status;
+          no_scene_message = name + ": " + result.message;
+        }
       }
       if (options.figures) {
         static std::mutex figure_mutex;
