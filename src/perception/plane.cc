@@ -119,8 +119,7 @@ Eigen::Vector4d RefinePlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, co
   const Eigen::Vector3d u = n0.unitOrthogonal(), v = n0.cross(u);
   const double bin = options.refine_distance / 5;
   const int window = 5;
-  // Heights along n(a, b) = normalise(n0 + a u + b v): (most points in one window, its start).
-  std::vector<int> hist;
+  // Heights of the band points along a normal.
   const auto heights_along = [&](const Eigen::Vector3d& n, std::vector<double>* h) {
     h->resize(band->size());
     for (std::size_t i = 0; i < band->size(); ++i) (*h)[i] = n.dot((*band)[i].getVector3fMap().cast<double>());
@@ -131,15 +130,14 @@ Eigen::Vector4d RefinePlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, co
   // at the true normal; the most-points-in-one-window score was beaten by a plane grazing a
   // strip of each (household scan with a large shelf 1.5 cm above the board: 1.6 degrees).
   std::vector<double> soft;
-  const auto concentration = [&](const Eigen::Vector3d& n, double*) {
+  const auto concentration = [&](const Eigen::Vector3d& n) {
     heights_along(n, &h);
     const auto [mn, mx] = std::minmax_element(h.begin(), h.end());
-    const double fine = options.refine_distance / 5;
-    const int bins = static_cast<int>((*mx - *mn) / fine) + 2;
+    const int bins = static_cast<int>((*mx - *mn) / bin) + 2;
     if (bins > 100000) return 0.0;  // degenerate spread; never chosen
     soft.assign(bins, 0.0);
     for (double x : h) {
-      const double t = (x - *mn) / fine;
+      const double t = (x - *mn) / bin;
       const int k = static_cast<int>(t);
       soft[k] += 1.0 - (t - k), soft[k + 1] += t - k;
     }
@@ -147,15 +145,16 @@ Eigen::Vector4d RefinePlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, co
     for (double c : soft) sum += c * c;
     return sum;
   };
+  // Candidate normals n(a, b) = normalise(n0 + a u + b v).
   const auto normal_at = [&](double a, double b) { return Eigen::Vector3d(n0 + a * u + b * v).normalized(); };
   double best_a = 0, best_b = 0;
-  double best_score = concentration(n0, nullptr);
+  double best_score = concentration(n0);
   for (const double step : {0.005, 0.0005}) {
     const double ca = best_a, cb = best_b;
     const int reach = step > 0.001 ? 14 : 10;  // +-0.07 (4 deg) coarse, +-0.005 fine
     for (int i = -reach; i <= reach; ++i)
       for (int j = -reach; j <= reach; ++j) {
-        const double score = concentration(normal_at(ca + i * step, cb + j * step), nullptr);
+        const double score = concentration(normal_at(ca + i * step, cb + j * step));
         if (score > best_score) best_score = score, best_a = ca + i * step, best_b = cb + j * step;
       }
   }
@@ -166,7 +165,7 @@ Eigen::Vector4d RefinePlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, co
   const auto [mn_it, mx_it] = std::minmax_element(h.begin(), h.end());
   const double mn = *mn_it;
   const int bins = static_cast<int>((*mx_it - mn) / bin) + 1;
-  hist.assign(bins, 0);
+  std::vector<int> hist(bins, 0);
   for (double x : h) ++hist[static_cast<int>((x - mn) / bin)];
   std::vector<int> sums(bins, 0);  // sums[k] = points in bins [k, k + window)
   for (int k = 0; k < bins; ++k)
