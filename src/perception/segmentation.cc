@@ -104,6 +104,16 @@ std::vector<std::uint32_t> FillMaskHoles(const std::vector<Vec3f>& points_board,
 
 
 
+// Median of `v` (not empty) and its robust spread, 1.4826 x the median absolute deviation (the
+// standard deviation for normal data).
+std::pair<double, double> MedianAndRobustSpread(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  const double median = v[v.size() / 2];
+  for (double& x : v) x = std::abs(x - median);
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return {median, 1.4826 * v[v.size() / 2]};
+}
+
 // 1 for candidates whose 1 cm cell stands at least min_lift above the board's lower plane
 // (a least-squares plane refitted four times on the cells at or below the median residual,
 // so the garment does not pull it up, and not far below the rest of them), else 0.
@@ -153,11 +163,8 @@ std::vector<int> ProudCellLabels(const std::vector<Vec3f>& points_board, const s
     std::vector<double> lower;
     for (double r : residual)
       if (r <= median) lower.push_back(r);
-    std::nth_element(lower.begin(), lower.begin() + lower.size() / 2, lower.end());
-    const double lower_median = lower[lower.size() / 2];
-    for (double& r : lower) r = std::abs(r - lower_median);
-    std::nth_element(lower.begin(), lower.begin() + lower.size() / 2, lower.end());
-    const double floor = lower_median - 4 * 1.4826 * lower[lower.size() / 2];
+    const auto [lower_median, lower_spread] = MedianAndRobustSpread(std::move(lower));
+    const double floor = lower_median - 4 * lower_spread;
     for (std::size_t c = 0; c < xyh.size(); ++c) use[c] = residual[c] <= median && residual[c] >= floor;
   }
   // Real depth frames are noisier than fused meshes (per-cell spread 0.05-0.1 mm fused, about
@@ -166,13 +173,7 @@ std::vector<int> ProudCellLabels(const std::vector<Vec3f>& points_board, const s
   for (std::size_t c = 0; c < xyh.size(); ++c)
     if (use[c]) cover.push_back(residual[c]);
   double lift = min_lift;
-  if (cover.size() >= 10) {
-    std::nth_element(cover.begin(), cover.begin() + cover.size() / 2, cover.end());
-    const double m = cover[cover.size() / 2];
-    for (double& r : cover) r = std::abs(r - m);
-    std::nth_element(cover.begin(), cover.begin() + cover.size() / 2, cover.end());
-    lift = std::max(min_lift, 3 * 1.4826 * cover[cover.size() / 2]);
-  }
+  if (cover.size() >= 10) lift = std::max(min_lift, 3 * MedianAndRobustSpread(std::move(cover)).second);
   log::Debug("[perceive]   depth-only lift threshold " + std::to_string(lift) + " m");
   for (std::size_t r = 0; r < candidates.size(); ++r)
     labels[r] = residual[index[key(points_board[candidates[r]])]] >= lift ? 1 : 0;
