@@ -96,7 +96,7 @@ std::vector<std::uint32_t> GarmentCandidates(const std::vector<Vec3f>& points_bo
     const cv::Mat step = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
     const int rounds = static_cast<int>(std::lround(kSkirtReach / outline.cell));
     cv::Mat grown = seeds.clone();
-    for (int k = 0; k < rounds && cv::countNonZero(seeds) > 0; ++k) {
+    for (int k = 0; k < rounds && cv::countNonZero(grown) > 0; ++k) {
       cv::Mat next;
       cv::dilate(grown, next, step);
       next = (next & raised) | seeds;

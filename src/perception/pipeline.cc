@@ -118,27 +118,24 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   const std::vector<std::uint32_t> candidates =
       GarmentCandidates(points_board, outline, options.segmentation.min_height, options.max_garment_height,
                         options.max_object_height, options.object_skirt_height, &result.excluded_tall_points);
-  std::vector<Rgb> grey;
-  SegmentationOptions segmentation = options.segmentation;
-  if (!scan.has_colors()) {
-    // Depth only: height is the one feature, and more than two clusters would slice the
-    // cover's own noise into height levels.
-    grey.assign(scan.size(), Rgb{128, 128, 128});
-    segmentation.clusters = 2;
-    // The overhang is grown by colour: without colour every point below the board would match
-    // (household held-out 01, depth only: garment IoU 0.44 -> 0.53 but height JSI 0.85 -> 0.05).
-    segmentation.include_overhang = false;
-  }
-  SegmentationResult seg =
-      SegmentGarment(points_board, scan.has_colors() ? scan.colors : grey, candidates, segmentation);
+  // Segmentation by height alone (depth-only scans, and the height fallback): every point one
+  // grey, two clusters (more would slice the cover's own noise into height levels), and no
+  // overhang, which is grown by colour: without colour every point below the board would match
+  // (household held-out 01, depth only: garment IoU 0.44 -> 0.53 but height JSI 0.85 -> 0.05).
+  const std::vector<Rgb> grey(scan.has_colors() ? 0 : scan.size(), Rgb{128, 128, 128});
+  const auto by_height = [&](const std::vector<Rgb>& one_grey) {
+    SegmentationOptions o = options.segmentation;
+    o.clusters = 2;
+    o.include_overhang = false;
+    return SegmentGarment(points_board, one_grey, candidates, o);
+  };
+  const SegmentationOptions& segmentation = options.segmentation;
+  SegmentationResult seg = scan.has_colors() ? SegmentGarment(points_board, scan.colors, candidates, segmentation)
+                                             : by_height(grey);
   if (scan.has_colors() && seg.nothing_proud && segmentation.height_fallback &&
       segmentation.rule == SegmentationOptions::GarmentRule::kProudOfCover &&
       segmentation.features == SegmentationOptions::Features::kColourHeight) {
-    SegmentationOptions by_height = segmentation;
-    by_height.clusters = 2;
-    by_height.include_overhang = false;
-    grey.assign(scan.size(), Rgb{128, 128, 128});
-    SegmentationResult geometric = SegmentGarment(points_board, grey, candidates, by_height);
+    SegmentationResult geometric = by_height(std::vector<Rgb>(scan.size(), Rgb{128, 128, 128}));
     // Cloth lies flat: most of it within a centimetre of the board, and it covers a real share
     // of the candidates. What stands proud of a bare table is the foot of a mug or a carton
     // (PCL's table clouds: 1,351 and 2,186 points, cm high), not a garment.
