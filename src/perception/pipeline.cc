@@ -14,6 +14,7 @@
 #include "perception/board_outline.h"
 #include "perception/detector_height.h"
 #include "perception/detectors.h"
+#include "perception/overhang.h"
 #include "perception/projection.h"
 #include "perception/region.h"
 #include "perception/skeleton_path.h"
@@ -151,8 +152,19 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
           "the garment was found by its height alone (segmentation.height_fallback)");
       geometric.colour_separation = seg.colour_separation;
       geometric.colour_distance = seg.colour_distance;
+      geometric.by_height = true;
       seg = std::move(geometric);
     }
+  }
+  const bool found_without_colour = !scan.has_colors() || seg.by_height;
+  if (found_without_colour && segmentation.overhang_by_geometry && !seg.garment.empty() &&
+      segmentation.features == SegmentationOptions::Features::kColourHeight) {
+    GeometricOverhangOptions overhang;
+    overhang.depth = segmentation.overhang_depth;
+    overhang.tall_height = options.max_garment_height;
+    overhang.tolerance = std::max(seg.cluster_tolerance, segmentation.cluster_tolerance);
+    overhang.min_cluster_size = segmentation.min_cluster_size;
+    seg.garment = GrowOverhangByGeometry(points_board, outline, seg.garment, overhang);
   }
   for (const std::string& w : seg.warnings) result.warnings.push_back(w);
   result.garment_lift = seg.garment_lift;

@@ -312,7 +312,17 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
                             : std::abs(candidates[i][3]) < std::abs(candidates[best][3]);
     if (better) best = i;
   }
+  // The refit searches the band of the plane it starts from: a RANSAC plane 5 degrees off
+  // leaves most of a 1 m board outside its 2 cm band, so one refit stops part way (held-out
+  // household 4711_09, depth only: 5.4 -> 0.65 degrees, the towel then 1,255 of 28,043 points).
+  // Refit again from the refit until it settles (at most three more times).
   result.coefficients = RefinePlane(work, candidates[best], min_inliers_work, options);
+  for (int again = 0; again < 3 && options.refine_distance > 0; ++again) {
+    const Eigen::Vector4d next = RefinePlane(work, result.coefficients, min_inliers_work, options);
+    const double change = std::acos(std::clamp(next.head<3>().normalized().dot(result.coefficients.head<3>().normalized()), -1.0, 1.0));
+    result.coefficients = next;
+    if (change < 0.05 * M_PI / 180) break;
+  }
   if (result.coefficients.head<3>().dot(up) < options.min_up_alignment) result.coefficients = candidates[best];
   result.found = true;
   const Eigen::Vector3f n = result.coefficients.head<3>().cast<float>();

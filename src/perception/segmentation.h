@@ -74,6 +74,12 @@ struct SegmentationOptions {
   // warning. Held-out household scans of that kind found 3-4 % of the garment (the highest
   // cluster, a warning) instead of the garment.
   bool height_fallback = true;
+  // Not in the paper: where the garment was found without colour (a depth-only scan, or the
+  // height fallback) the overhang cannot be grown by colour; with this, the points below the
+  // board along its edge, next to the garment and connected to it are added instead
+  // (GrowOverhangByGeometry). Household dev scans of that kind missed 3,500-7,100 hanging
+  // garment points (garment IoU 0.61-0.83).
+  bool overhang_by_geometry = true;
   double overhang_depth = 0.4;  // m below the board plane
   // The paper assumes garment and board are separable by colour. The separation of the two
   // clusters' mean colours (HSV cone) in units of their pooled standard deviation must reach
@@ -109,6 +115,7 @@ struct SegmentationResult {
   double garment_lift = 0.0;           // m, median height of garment minus cover clusters
   std::vector<std::string> warnings;   // unsure separations (see GarmentRule::kProudOfCover)
   bool nothing_proud = false;          // kProudOfCover found no cluster standing proud
+  bool by_height = false;              // found by height alone (the pipeline's height fallback)
   std::string no_garment_reason;       // why garment is empty, when the rule decided so
   std::size_t candidates = 0;
   double colour_separation = 0.0;  // see SegmentationOptions::min_colour_separation
