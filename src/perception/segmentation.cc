@@ -37,6 +37,7 @@ void SegmentationOptions::Check() const {
   IRONKIT_CHECK_OPTION(min_cluster_size >= 1, "segmentation.min_cluster_size", min_cluster_size, ">= 1");
   IRONKIT_CHECK_OPTION(depth_only_min_lift >= 0 && std::isfinite(depth_only_min_lift), "segmentation.depth_only_min_lift", depth_only_min_lift, ">= 0 m");
   IRONKIT_CHECK_OPTION(min_garment_thickness >= 0 && std::isfinite(min_garment_thickness), "segmentation.min_garment_thickness", min_garment_thickness, ">= 0 m");
+  IRONKIT_CHECK_OPTION(split_max_lift >= 0 && std::isfinite(split_max_lift), "segmentation.split_max_lift", split_max_lift, ">= 0 m");
   IRONKIT_CHECK_OPTION(min_cluster_share >= 0 && min_cluster_share < 1, "segmentation.min_cluster_share", min_cluster_share, "in [0, 1)");
 }
 
@@ -160,7 +161,7 @@ std::pair<double, double> LowestLevel(const std::vector<double>& heights) {
 // (a least-squares plane refitted four times on the cells of the lowest level, LowestLevel,
 // so the garment does not pull it up), else 0.
 std::vector<int> ProudCellLabels(const std::vector<Vec3f>& points_board, const std::vector<std::uint32_t>& candidates,
-                                 double min_lift) {
+                                 double min_lift, double* lift_used = nullptr) {
   constexpr double kCell = 0.01;
   std::vector<int> labels(candidates.size(), 0);
   std::unordered_map<std::int64_t, std::pair<double, int>> cells;
@@ -243,6 +244,7 @@ std::vector<int> ProudCellLabels(const std::vector<Vec3f>& points_board, const s
   double lift = min_lift;
   if (cover.size() >= 10) lift = std::max(min_lift, 3 * MedianAndRobustSpread(std::move(cover)).second);
   log::Debug("[perceive]   depth-only lift threshold " + std::to_string(lift) + " m");
+  if (lift_used) *lift_used = lift;
   for (std::size_t r = 0; r < candidates.size(); ++r)
     labels[r] = residual[index[key(points_board[candidates[r]])]] >= lift ? 1 : 0;
   return labels;
@@ -541,6 +543,55 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     result.garment_clusters[garment] = 1;
   }
   result.garment_cluster = garment;
+  // Colour clusters that mix garment and cover (a cream towel on a cream-and-white checked
+  // cover, a checked shirt on a striped cover: the same colours on both) are split by height:
+  // each substantial cluster lying mostly proud of the board's lower plane (ProudCellLabels) or
+  // mostly on it keeps one label; a mixed one, and every small one, takes each point's height
+  // label. Only where the scan's height noise leaves the lift threshold under the cloth's
+  // thickness (fused meshes; a raw depth frame's 3-4 mm threshold would cut a towel in two).
+  std::vector<int> point_garment;
+  if (rule == GarmentRule::kProudOfCover && !paper && !depth_only_split && options.split_mixed_clusters) {
+    double lift = 0;
+    const std::vector<int> proud = ProudCellLabels(points_board, candidates, options.depth_only_min_lift, &lift);
+    if (lift <= options.split_max_lift) {
+      std::vector<double> proud_share(options.clusters, 0.0);
+      for (std::size_t r = 0; r < candidates.size(); ++r) proud_share[clusters.labels[r]] += proud[r];
+      bool split = false;
+      std::vector<int> decided(options.clusters, -1);  // -1 = per point
+      std::vector<char> substantial(options.clusters, 0);
+      // A thin garment is not proud everywhere: its clusters' shares are relative to the most
+      // proud one (dev household: whole garment clusters 0.69-0.96, each scan's own within
+      // 10 %; mixed ones 0.43-0.67, cover 0.00-0.03).
+      double most_proud = 0;
+      for (int c = 0; c < options.clusters; ++c) {
+        if (count[c] == 0) continue;
+        proud_share[c] /= static_cast<double>(count[c]);
+        substantial[c] = static_cast<double>(count[c]) >= options.min_cluster_share * static_cast<double>(candidates.size());
+        if (substantial[c]) most_proud = std::max(most_proud, proud_share[c]);
+      }
+      const double whole = 0.8 * std::max(most_proud, 0.8);
+      for (int c = 0; c < options.clusters; ++c) {
+        if (!substantial[c]) continue;
+        if (proud_share[c] >= whole) decided[c] = 1;
+        else if (proud_share[c] <= 0.25) decided[c] = 0;
+        // A mixed cluster, or a whole cluster whose levels say the opposite of its heights.
+        if (decided[c] < 0 || decided[c] != (result.garment_clusters[c] ? 1 : 0)) split = true;
+        log::Debug("[perceive]   cluster " + std::to_string(c) + " proud share " + std::to_string(proud_share[c]));
+      }
+      if (split) {
+        point_garment.resize(candidates.size());
+        for (std::size_t r = 0; r < candidates.size(); ++r) {
+          const int d = decided[clusters.labels[r]];
+          point_garment[r] = d >= 0 ? d : proud[r];
+        }
+        result.nothing_proud = false;
+        result.by_height = true;  // the colour clusters no longer describe the garment
+        result.warnings.clear();
+        result.warnings.push_back("segmentation: colour clusters mix garment and cover; split by height "
+                                  "(segmentation.split_mixed_clusters)");
+      }
+    }
+  }
   {
     // Colour separation of the garment cluster from the rest (HSV cone, pooled std).
     Eigen::Vector3d sum[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
@@ -575,7 +626,8 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   }
   std::vector<std::uint32_t> members;
   for (std::size_t r = 0; r < candidates.size(); ++r)
-    if (result.garment_clusters[clusters.labels[r]]) members.push_back(candidates[r]);
+    if (point_garment.empty() ? result.garment_clusters[clusters.labels[r]] != 0 : point_garment[r] != 0)
+      members.push_back(candidates[r]);
   result.point_spacing = TopViewSpacing(points_board, candidates);
   result.cluster_tolerance = std::max(
       options.cluster_tolerance, options.cluster_tolerance_spacing_factor * result.point_spacing);
@@ -586,7 +638,7 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
                 std::to_string(result.cluster_tolerance) + " m, point spacing " +
                 std::to_string(result.point_spacing) + " m)");
   timer.Reset();
-  if (!paper && options.include_overhang && !result.garment.empty()) {
+  if (!paper && options.include_overhang && point_garment.empty() && !result.garment.empty()) {
     // Colour centres (HSV cone) per cluster, then the colour-matching points below the board.
     const auto cone = [&](std::uint32_t i) { return HsvCone(colors[i]); };
     std::vector<Eigen::Vector3d> centre(options.clusters, Eigen::Vector3d::Zero());

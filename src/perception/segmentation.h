@@ -80,6 +80,12 @@ struct SegmentationOptions {
   // (GrowOverhangByGeometry). Household dev scans of that kind missed 3,500-7,100 hanging
   // garment points (garment IoU 0.61-0.83).
   bool overhang_by_geometry = true;
+  // Not in the paper: colour clusters that mix garment and cover are split by height (see
+  // SegmentGarment), when the lift threshold of the height labels is at most split_max_lift
+  // (m; fused meshes 0.6-1 mm, raw depth frames 3-5 mm). Dev household scans with a garment
+  // and a cover of the same colours: garment IoU 0.54 (a checked cover taken) and 0 (none).
+  bool split_mixed_clusters = true;
+  double split_max_lift = 0.0015;
   double overhang_depth = 0.4;  // m below the board plane
   // The paper assumes garment and board are separable by colour. The separation of the two
   // clusters' mean colours (HSV cone) in units of their pooled standard deviation must reach
