@@ -88,5 +88,22 @@ TEST(Segmentation, AFlatUniformBoardHasNoGarment) {
   EXPECT_NE(r.no_garment_reason.find("proud"), std::string::npos) << r.no_garment_reason;
 }
 
+
+// Garment and cover share a colour (a cream and dark striped garment on a cream and white
+// checked cover): a colour cluster holding cream mixes both. Split by height, the cream checks
+// of the cover stay out; colour clusters alone cannot do it.
+TEST(Segmentation, ClustersMixingGarmentAndCoverAreSplitByHeight) {
+  const Rgb cream{214, 204, 178};
+  const Scene s = PatternedScene(cream, {240, 240, 238}, cream, {60, 60, 70}, 0.002);
+  SegmentationOptions o;
+  o.clusters = 3;  // one per colour: no spare cluster to slice the cream by height
+  const SegmentationResult split = SegmentGarment(s.points, s.colors, s.candidates, o);
+  EXPECT_GT(GarmentIoU(s, split.garment), 0.9);
+  EXPECT_TRUE(split.by_height);
+  o.split_mixed_clusters = false;
+  const SegmentationResult colour_only = SegmentGarment(s.points, s.colors, s.candidates, o);
+  EXPECT_LT(GarmentIoU(s, colour_only.garment), 0.8);
+}
+
 }  // namespace
 }  // namespace ironkit

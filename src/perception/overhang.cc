@@ -86,9 +86,10 @@ std::vector<std::uint32_t> GrowOverhangByGeometry(const std::vector<Vec3f>& poin
   if (grown.size() == garment.size()) return garment;
   std::sort(grown.begin(), grown.end());
   std::vector<std::uint32_t> out = LargestEuclideanCluster(points_board, grown, options.tolerance, options.min_cluster_size);
-  // The garment itself always stays (the cleanup must not trade it for a larger hanging part).
-  if (out.size() < garment.size()) return garment;
-  return out;
+  // The garment itself always stays, whole (it may be in pieces the cleanup would drop).
+  std::vector<std::uint32_t> merged;
+  std::set_union(out.begin(), out.end(), garment.begin(), garment.end(), std::back_inserter(merged));
+  return merged;
 }
 
 }  // namespace ironkit

@@ -578,7 +578,11 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
         if (decided[c] < 0 || decided[c] != (result.garment_clusters[c] ? 1 : 0)) split = true;
         log::Debug("[perceive]   cluster " + std::to_string(c) + " proud share " + std::to_string(proud_share[c]));
       }
-      if (split) {
+      // Only when the heights show a garment: a whole proud cluster or a mixed one (a bare
+      // board's clusters are all "cover" by height; that is no reason to relabel them).
+      bool proud_evidence = false;
+      for (int c = 0; c < options.clusters; ++c) proud_evidence |= substantial[c] && decided[c] != 0;
+      if (split && proud_evidence) {
         point_garment.resize(candidates.size());
         for (std::size_t r = 0; r < candidates.size(); ++r) {
           const int d = decided[clusters.labels[r]];
