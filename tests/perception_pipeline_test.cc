@@ -45,7 +45,8 @@ TEST(Pipeline, FlatGarmentHasNoWrinkles) {
 
 TEST(Pipeline, CheckedGarmentOnAStripedCoverIsFoundByItsHeight) {
   // The garment (checks) and the cover (stripes) share the same two colours, so every colour
-  // cluster mixes both and none stands proud: the height fallback finds the 3 mm garment.
+  // cluster mixes both and none stands proud: split by height (segmentation.split_mixed_clusters)
+  // or, without that, the height fallback finds the 3 mm garment.
   Scan scene = testing::MakeBoardScene({}, 0.003, 0.0003);
   const Rgb a{200, 60, 60}, b{60, 60, 200};
   std::mt19937 rng(5);
@@ -78,8 +79,14 @@ TEST(Pipeline, CheckedGarmentOnAStripedCoverIsFoundByItsHeight) {
   const PerceptionResult r = RunPerception(scene, PerceptionOptions());
   EXPECT_GT(iou(r), 0.9) << r.BriefReport();
   EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(),
+                          [](const std::string& w) { return w.find("split_mixed_clusters") != std::string::npos; }));
+  PerceptionOptions fallback_only;
+  fallback_only.segmentation.split_mixed_clusters = false;
+  const PerceptionResult by_fallback = RunPerception(scene, fallback_only);
+  EXPECT_GT(iou(by_fallback), 0.9) << by_fallback.BriefReport();
+  EXPECT_TRUE(std::any_of(by_fallback.warnings.begin(), by_fallback.warnings.end(),
                           [](const std::string& w) { return w.find("height_fallback") != std::string::npos; }));
-  PerceptionOptions colour_only;
+  PerceptionOptions colour_only = fallback_only;
   colour_only.segmentation.height_fallback = false;
   EXPECT_LT(iou(RunPerception(scene, colour_only)), 0.6) << "colour alone found it: the test proves nothing";
 }

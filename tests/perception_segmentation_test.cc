@@ -105,5 +105,28 @@ TEST(Segmentation, ClustersMixingGarmentAndCoverAreSplitByHeight) {
   EXPECT_LT(GarmentIoU(s, colour_only.garment), 0.8);
 }
 
+
+// A grey (depth-only) board, tilted 1 mm/m in its frame, with a garment covering two thirds of
+// it: the lower plane must come from the cover, not from the lower half of the cells (half
+// garment: the lift threshold rose to 3 mm and the garment was lost), and the cover below
+// z = 0 must not join the garment as "overhang" on a tie of two identical grey centres.
+TEST(Segmentation, DepthOnlyGarmentCoveringMostOfTheBoardIsFound) {
+  Scene s;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.0003);
+  for (double x = -0.5; x <= 0.5; x += 0.003)
+    for (double y = -0.2; y <= 0.2; y += 0.003) {
+      const bool on = std::abs(x) <= 0.42 && std::abs(y) <= 0.16;
+      s.points.emplace_back(x, y, 0.001 * x + (on ? 0.002 : 0.0) + noise(rng));
+      s.colors.push_back({128, 128, 128});
+      s.garment.push_back(on);
+      s.candidates.push_back(static_cast<std::uint32_t>(s.points.size() - 1));
+    }
+  SegmentationOptions o;
+  o.clusters = 2;
+  const SegmentationResult r = SegmentGarment(s.points, s.colors, s.candidates, o);
+  EXPECT_GT(GarmentIoU(s, r.garment), 0.95);
+}
+
 }  // namespace
 }  // namespace ironkit

@@ -70,6 +70,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("segmentation.overhang_by_geometry", o.segmentation.overhang_by_geometry);
   f("segmentation.split_mixed_clusters", o.segmentation.split_mixed_clusters);
   f("segmentation.split_max_lift", o.segmentation.split_max_lift);
+  f("segmentation.raised_join_height", o.segmentation.raised_join_height);
   f("segmentation.overhang_depth", o.segmentation.overhang_depth);
   f("segmentation.min_colour_separation", o.segmentation.min_colour_separation);
   f("segmentation.min_colour_separation_unproud", o.segmentation.min_colour_separation_unproud);

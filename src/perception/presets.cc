@@ -30,6 +30,7 @@ const std::vector<PresetSetting>& PaperPresetSettings() {
       {"segmentation.overhang_by_geometry", "false", "not in the paper: no overhang"},
       {"segmentation.split_mixed_clusters", "false", "not in the paper: colour clusters only"},
       {"segmentation.split_max_lift", "", "unused (split_mixed_clusters false)"},
+      {"segmentation.raised_join_height", "0", "not in the paper: colour clusters only"},
       {"segmentation.min_colour_separation_unproud", "0", "not in the paper: the garment is assumed"},
       {"segmentation.cluster_tolerance_spacing_factor", "0", "fixed 5 mm tolerance"},
       {"projection.aggregate", "\"zbuffer\"", "z-buffering"},

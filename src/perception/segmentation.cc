@@ -37,6 +37,7 @@ void SegmentationOptions::Check() const {
   IRONKIT_CHECK_OPTION(min_cluster_size >= 1, "segmentation.min_cluster_size", min_cluster_size, ">= 1");
   IRONKIT_CHECK_OPTION(depth_only_min_lift >= 0 && std::isfinite(depth_only_min_lift), "segmentation.depth_only_min_lift", depth_only_min_lift, ">= 0 m");
   IRONKIT_CHECK_OPTION(min_garment_thickness >= 0 && std::isfinite(min_garment_thickness), "segmentation.min_garment_thickness", min_garment_thickness, ">= 0 m");
+  IRONKIT_CHECK_OPTION(raised_join_height >= 0 && std::isfinite(raised_join_height), "segmentation.raised_join_height", raised_join_height, ">= 0 m (0 = off)");
   IRONKIT_CHECK_OPTION(split_max_lift >= 0 && std::isfinite(split_max_lift), "segmentation.split_max_lift", split_max_lift, ">= 0 m");
   IRONKIT_CHECK_OPTION(min_cluster_share >= 0 && min_cluster_share < 1, "segmentation.min_cluster_share", min_cluster_share, "in [0, 1)");
 }
@@ -632,6 +633,17 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   for (std::size_t r = 0; r < candidates.size(); ++r)
     if (point_garment.empty() ? result.garment_clusters[clusters.labels[r]] != 0 : point_garment[r] != 0)
       members.push_back(candidates[r]);
+  if (!paper && options.raised_join_height > 0 && !members.empty()) {
+    // Cloth standing well above the board is garment whatever its colour: the shaded flank of
+    // a tall wrinkle clusters with a pale cover (dev household white towel on pale grey: 600
+    // of its 1,033 wrinkle points were cover, height JSI 0.51). Only what connects to the
+    // garment stays (the Euclidean cleanup below).
+    std::vector<char> member(points_board.size(), 0);
+    for (std::uint32_t i : members) member[i] = 1;
+    for (std::uint32_t i : candidates)
+      if (!member[i] && points_board[i].z() >= options.raised_join_height) members.push_back(i);
+    std::sort(members.begin(), members.end());
+  }
   result.point_spacing = TopViewSpacing(points_board, candidates);
   result.cluster_tolerance = std::max(
       options.cluster_tolerance, options.cluster_tolerance_spacing_factor * result.point_spacing);
@@ -677,7 +689,10 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
         double& d = result.garment_clusters[k] ? to_garment : to_cover;
         d = std::min(d, (c - centre[k]).squaredNorm());
       }
-      if (to_garment < to_cover) grown.push_back(static_cast<std::uint32_t>(i));
+      // The margin: two clusters of one colour (a depth-only scan's grey) have centres that
+      // differ by the rounding of their sums, which must not decide (a synthetic grey board
+      // tilted 1 mm/m lost the whole low half of its cover to the garment).
+      if (to_garment + 1e-6 < to_cover) grown.push_back(static_cast<std::uint32_t>(i));
     }
     if (grown.size() > result.garment.size()) {
       std::sort(grown.begin(), grown.end());

@@ -85,6 +85,11 @@ struct SegmentationOptions {
   // (m; fused meshes 0.6-1 mm, raw depth frames 3-5 mm). Dev household scans with a garment
   // and a cover of the same colours: garment IoU 0.54 (a checked cover taken) and 0 (none).
   bool split_mixed_clusters = true;
+  // Not in the paper: candidates standing at least this high (m) above the board plane join
+  // the garment when they connect to it, whatever their colour cluster (the shaded flank of a
+  // tall wrinkle on a pale cover). Above a cloth's thickness (1.5-3 mm synthetic), below the
+  // 5 mm wrinkle seed. 0 = off.
+  double raised_join_height = 0.004;
   double split_max_lift = 0.0015;
   double overhang_depth = 0.4;  // m below the board plane
   // The paper assumes garment and board are separable by colour. The separation of the two
