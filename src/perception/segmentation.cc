@@ -147,13 +147,18 @@ std::pair<double, double> LowestLevel(const std::vector<double>& heights) {
     }
   }
   const double level = lo + (peak + 0.5) * kBin;
-  std::vector<double> below;
-  for (double h : heights)
-    if (h <= level && h >= level - 0.01) below.push_back(level - h);
-  double spread = 0.00005;
-  if (below.size() >= 5) {
+  // The spread from the heights below the level, within a window that shrinks to 3 x the
+  // spread: the rim and hanging cloth, many low cells where a garment covers most of the board,
+  // widened a 1 cm window's estimate (dev household 777_01: 0.55 mm, lift 1.9 mm, shirt lost).
+  double spread = 0.00005, window = 0.01;
+  for (int pass = 0; pass < 3; ++pass) {
+    std::vector<double> below;
+    for (double h : heights)
+      if (h <= level && h >= level - window) below.push_back(level - h);
+    if (below.size() < 5) break;
     std::nth_element(below.begin(), below.begin() + below.size() / 2, below.end());
-    spread = std::max(spread, 1.4826 * below[below.size() / 2]);
+    spread = std::max(0.00005, 1.4826 * below[below.size() / 2]);
+    window = std::min(0.01, 3 * spread);
   }
   return {level, spread};
 }
@@ -226,16 +231,40 @@ std::vector<int> ProudCellLabels(const std::vector<Vec3f>& points_board, const s
     std::size_t used = 0;
     for (std::size_t c = 0; c < xyh.size(); ++c) used += use[c] = residual[c] <= ceiling && residual[c] >= floor;
     if (used < 10) break;
-    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-    for (std::size_t c = 0; c < xyh.size(); ++c) {
-      if (!use[c]) continue;
-      const Eigen::Vector3d a(xyh[c].x(), xyh[c].y(), 1.0);
-      ata += a * a.transpose(), atb += a * xyh[c].z();
-    }
-    plane = ata.ldlt().solve(atb);
+    // A plane, or a quadratic surface when that fits the cover clearly better: a sagging or
+    // bowed board (dev household 777_01: the cover bent 2 mm against the garment's 1.2 mm
+    // thickness, the plane's residual spread raised the lift to 1.9 mm and lost the shirt).
+    double cx = 0, cy = 0;
     for (std::size_t c = 0; c < xyh.size(); ++c)
-      residual[c] = xyh[c].z() - plane.dot(Eigen::Vector3d(xyh[c].x(), xyh[c].y(), 1.0));
+      if (use[c]) cx += xyh[c].x(), cy += xyh[c].y();
+    cx /= static_cast<double>(used), cy /= static_cast<double>(used);
+    const auto terms = [&](std::size_t c, int n) {
+      const double x = xyh[c].x() - cx, y = xyh[c].y() - cy;
+      Eigen::Matrix<double, 6, 1> t;
+      t << 1.0, x, y, x * x, y * y, x * y;
+      return Eigen::VectorXd(t.head(n));
+    };
+    const auto fit = [&](int n, std::vector<double>* out) {
+      Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(n, n);
+      Eigen::VectorXd atb = Eigen::VectorXd::Zero(n);
+      for (std::size_t c = 0; c < xyh.size(); ++c) {
+        if (!use[c]) continue;
+        const Eigen::VectorXd a = terms(c, n);
+        ata += a * a.transpose(), atb += a * xyh[c].z();
+      }
+      const Eigen::VectorXd coeff = ata.ldlt().solve(atb);
+      out->resize(xyh.size());
+      std::vector<double> on_cover;
+      for (std::size_t c = 0; c < xyh.size(); ++c) {
+        (*out)[c] = xyh[c].z() - coeff.dot(terms(c, n));
+        if (use[c]) on_cover.push_back((*out)[c]);
+      }
+      return coeff.allFinite() ? MedianAndRobustSpread(std::move(on_cover)).second
+                               : std::numeric_limits<double>::infinity();
+    };
+    std::vector<double> planar, curved;
+    const double planar_spread = fit(3, &planar), curved_spread = fit(6, &curved);
+    residual = curved_spread < 0.8 * planar_spread ? curved : planar;
   }
   // Real depth frames are noisier than fused meshes (per-cell spread 0.05-0.1 mm fused, about
   // 1 mm on a raw Kinect frame): the lift must also clear the cover cells' own spread.
@@ -696,7 +725,14 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     }
     if (grown.size() > result.garment.size()) {
       std::sort(grown.begin(), grown.end());
-      result.garment = LargestEuclideanCluster(points_board, grown, result.cluster_tolerance, options.min_cluster_size);
+      std::vector<std::uint32_t> with_overhang =
+          LargestEuclideanCluster(points_board, grown, result.cluster_tolerance, options.min_cluster_size);
+      // The overhang hangs from the garment: a larger piece elsewhere (a cream wall touching
+      // the board's nose, below its top, matched a beige garment: dev household 31337_10 and
+      // _11 took 22k-24k wall points for the garment) is not it.
+      std::size_t kept = 0;
+      for (std::uint32_t i : with_overhang) kept += in_garment[i];
+      if (2 * kept >= result.garment.size()) result.garment = std::move(with_overhang);
     }
   }
   return result;
