@@ -74,11 +74,11 @@ struct SegmentationOptions {
   // warning. Held-out household scans of that kind found 3-4 % of the garment (the highest
   // cluster, a warning) instead of the garment.
   bool height_fallback = true;
-  // Not in the paper: where the garment was found without colour (a depth-only scan, or the
-  // height fallback) the overhang cannot be grown by colour; with this, the points below the
-  // board along its edge, next to the garment and connected to it are added instead
-  // (GrowOverhangByGeometry). Household dev scans of that kind missed 3,500-7,100 hanging
-  // garment points (garment IoU 0.61-0.83).
+  // Not in the paper: the points below the board along its edge, next to the garment and
+  // connected to it, in pieces reaching below the board's side, are the hanging cloth
+  // (GrowOverhangByGeometry), on every scan after any growth by colour. Without colour (a
+  // depth-only scan, the height fallback) there is no other way: household dev scans of that
+  // kind missed 3,500-7,100 hanging garment points (garment IoU 0.61-0.83).
   bool overhang_by_geometry = true;
   // Not in the paper: colour clusters that mix garment and cover are split by height (see
   // SegmentGarment), when the lift threshold of the height labels is at most split_max_lift
