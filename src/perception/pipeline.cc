@@ -156,11 +156,11 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
       seg = std::move(geometric);
     }
   }
-  // Every scan, after any growth by colour: shaded hanging cloth can look like the cover (a
-  // white shirt over a pale grey cover). Decided on the household tuning split (seed 1):
-  // garment IoU >= 0.9 on 11 -> 12 of 12 scans, mean 0.974 -> 0.978, against colourless scans
-  // only.
-  if (segmentation.overhang_by_geometry && !seg.garment.empty() &&
+  // Only where colour could not grow the overhang (no colour, or the garment found by height).
+  // On every scan it helped the household tuning split (seed 1: IoU >= 0.9 on 11 -> 12 of 12)
+  // but added the board's side to paper10's garments (garment IoU 99.77 -> 97.33 %).
+  const bool found_without_colour = !scan.has_colors() || seg.by_height;
+  if (found_without_colour && segmentation.overhang_by_geometry && !seg.garment.empty() &&
       segmentation.features == SegmentationOptions::Features::kColourHeight) {
     GeometricOverhangOptions overhang;
     overhang.depth = segmentation.overhang_depth;

@@ -76,9 +76,9 @@ struct SegmentationOptions {
   bool height_fallback = true;
   // Not in the paper: the points below the board along its edge, next to the garment and
   // connected to it, in pieces reaching below the board's side, are the hanging cloth
-  // (GrowOverhangByGeometry), on every scan after any growth by colour. Without colour (a
-  // depth-only scan, the height fallback) there is no other way: household dev scans of that
-  // kind missed 3,500-7,100 hanging garment points (garment IoU 0.61-0.83).
+  // (GrowOverhangByGeometry), where the garment was found without colour (a depth-only scan,
+  // the height fallback, clusters split by height): household dev scans of that kind missed
+  // 3,500-7,100 hanging garment points (garment IoU 0.61-0.83).
   bool overhang_by_geometry = true;
   // Not in the paper: colour clusters that mix garment and cover are split by height (see
   // SegmentGarment), when the lift threshold of the height labels is at most split_max_lift
