@@ -20,35 +20,52 @@ void GeometricOverhangOptions::Check() const {
   IRONKIT_CHECK_OPTION(min_cluster_size >= 1, "overhang.min_cluster_size", min_cluster_size, ">= 1");
 }
 
+bool Footprint::CellOf(const Vec3f& p, int* col, int* row) const {
+  *col = static_cast<int>(std::floor((p.x() - x0) / cell)), *row = static_cast<int>(std::floor((p.y() - y0) / cell));
+  return *col >= 0 && *row >= 0 && *col < mask.cols && *row < mask.rows;
+}
+
+bool Footprint::Contains(const Vec3f& p) const {
+  int col = 0, row = 0;
+  return CellOf(p, &col, &row) && mask.at<std::uint8_t>(row, col) != 0;
+}
+
+Footprint MakeFootprint(const std::vector<Vec3f>& points, const std::vector<std::uint32_t>& subset, double cell,
+                        double radius, bool square) {
+  Footprint f;
+  f.cell = cell;
+  if (subset.empty()) return f;
+  float xmin = 1e30f, ymin = 1e30f, xmax = -1e30f, ymax = -1e30f;
+  for (std::uint32_t i : subset) {
+    xmin = std::min(xmin, points[i].x()), xmax = std::max(xmax, points[i].x());
+    ymin = std::min(ymin, points[i].y()), ymax = std::max(ymax, points[i].y());
+  }
+  const double pad = radius + 2 * cell;
+  f.x0 = xmin - pad, f.y0 = ymin - pad;
+  const double cols_d = (xmax - f.x0 + pad) / cell + 1, rows_d = (ymax - f.y0 + pad) / cell + 1;
+  if (cols_d * rows_d > 5e7) return f;
+  f.mask = cv::Mat::zeros(static_cast<int>(rows_d), static_cast<int>(cols_d), CV_8U);
+  int c = 0, r = 0;
+  for (std::uint32_t i : subset)
+    if (f.CellOf(points[i], &c, &r)) f.mask.at<std::uint8_t>(r, c) = 255;
+  const int reach = static_cast<int>(std::ceil(radius / cell - 1e-9));
+  cv::dilate(f.mask, f.mask,
+             cv::getStructuringElement(square ? cv::MORPH_RECT : cv::MORPH_ELLIPSE, {2 * reach + 1, 2 * reach + 1}));
+  return f;
+}
+
 std::vector<std::uint32_t> GrowOverhangByGeometry(const std::vector<Vec3f>& points_board, const Outline& outline,
                                                   const std::vector<std::uint32_t>& garment,
                                                   const GeometricOverhangOptions& options) {
   options.Check();
   if (garment.empty() || outline.mask.empty()) return garment;
   // Top-view grid: 5 mm cells over the garment's extent plus the reach.
-  constexpr double kCell = 0.005;
-  float xmin = 1e30f, ymin = 1e30f, xmax = -1e30f, ymax = -1e30f;
-  for (std::uint32_t i : garment) {
-    xmin = std::min(xmin, points_board[i].x()), xmax = std::max(xmax, points_board[i].x());
-    ymin = std::min(ymin, points_board[i].y()), ymax = std::max(ymax, points_board[i].y());
-  }
-  const double pad = options.reach + 2 * kCell;
-  const double x0 = xmin - pad, y0 = ymin - pad;
-  const double cols_d = (xmax - x0 + pad) / kCell + 1, rows_d = (ymax - y0 + pad) / kCell + 1;
-  if (cols_d * rows_d > 5e7) return garment;
-  const int cols = static_cast<int>(cols_d), rows = static_cast<int>(rows_d);
-  const auto cell_of = [&](const Vec3f& p, int* c, int* r) {
-    *c = static_cast<int>(std::floor((p.x() - x0) / kCell)), *r = static_cast<int>(std::floor((p.y() - y0) / kCell));
-    return *c >= 0 && *r >= 0 && *c < cols && *r < rows;
-  };
-  cv::Mat near_garment = cv::Mat::zeros(rows, cols, CV_8U), tall = cv::Mat::zeros(rows, cols, CV_8U);
+  const Footprint near_garment = MakeFootprint(points_board, garment, 0.005, options.reach);
+  if (near_garment.mask.empty()) return garment;
+  cv::Mat tall = cv::Mat::zeros(near_garment.mask.size(), CV_8U);
   int c = 0, r = 0;
-  for (std::uint32_t i : garment)
-    if (cell_of(points_board[i], &c, &r)) near_garment.at<std::uint8_t>(r, c) = 255;
-  const int reach = static_cast<int>(std::ceil(options.reach / kCell));
-  cv::dilate(near_garment, near_garment, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * reach + 1, 2 * reach + 1}));
   for (const Vec3f& p : points_board)
-    if (p.z() > options.tall_height && cell_of(p, &c, &r)) tall.at<std::uint8_t>(r, c) = 255;
+    if (p.z() > options.tall_height && near_garment.CellOf(p, &c, &r)) tall.at<std::uint8_t>(r, c) = 255;
   cv::dilate(tall, tall, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
   // The outline shrunk by the edge band: below it lie the board's underside and its legs.
   cv::Mat inner = outline.mask;
@@ -65,7 +82,8 @@ std::vector<std::uint32_t> GrowOverhangByGeometry(const std::vector<Vec3f>& poin
   for (std::size_t i = 0; i < points_board.size(); ++i) {
     const Vec3f& p = points_board[i];
     if (in_garment[i] || p.z() >= 0.0f || p.z() < -options.depth) continue;
-    if (!cell_of(p, &c, &r) || !near_garment.at<std::uint8_t>(r, c) || tall.at<std::uint8_t>(r, c)) continue;
+    if (!near_garment.CellOf(p, &c, &r) || !near_garment.mask.at<std::uint8_t>(r, c) || tall.at<std::uint8_t>(r, c))
+      continue;
     if (under_board(p)) continue;
     below.push_back(static_cast<std::uint32_t>(i));
   }

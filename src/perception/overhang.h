@@ -6,10 +6,27 @@
 #include <cstdint>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "core/scan.h"
 #include "perception/board_outline.h"
 
 namespace ironkit {
+
+// A top-view mask of some points dilated by a radius: where cloth hanging from them may be.
+struct Footprint {
+  cv::Mat mask;  // CV_8U, 255 = within the radius; row = y cell, col = x cell
+  double x0 = 0, y0 = 0, cell = 0.01;
+  // The cell of p, false when outside the grid.
+  bool CellOf(const Vec3f& p, int* col, int* row) const;
+  bool Contains(const Vec3f& p) const;
+};
+
+// subset's points on a grid of `cell` m padded by the radius and two cells, each marked cell
+// dilated by `radius` m (an ellipse, or a square with square = true). An empty mask when the
+// grid would exceed 5e7 cells or subset is empty.
+Footprint MakeFootprint(const std::vector<Vec3f>& points, const std::vector<std::uint32_t>& subset, double cell,
+                        double radius, bool square = false);
 
 struct GeometricOverhangOptions {
   double depth = 0.4;      // m below the board plane (SegmentationOptions::overhang_depth)

@@ -15,6 +15,7 @@
 #include "perception/color.h"
 #include "perception/euclidean_cluster.h"
 #include "perception/kmeans.h"
+#include "perception/overhang.h"
 
 namespace ironkit {
 
@@ -163,9 +164,9 @@ std::pair<double, double> LowestLevel(const std::vector<double>& heights) {
   return {level, spread};
 }
 
-// 1 for candidates whose 1 cm cell stands at least min_lift above the board's lower plane
-// (a least-squares plane refitted four times on the cells of the lowest level, LowestLevel,
-// so the garment does not pull it up), else 0.
+// 1 for candidates whose 1 cm cell stands at least min_lift above the board's lower surface
+// (from a 20 % quantile plane of the cell heights, a plane or quadratic fitted four times on
+// the cells of the lowest level, LowestLevel, so the garment does not pull it up), else 0.
 std::vector<int> ProudCellLabels(const std::vector<Vec3f>& points_board, const std::vector<std::uint32_t>& candidates,
                                  double min_lift, double* lift_used = nullptr) {
   constexpr double kCell = 0.01;
@@ -188,11 +189,10 @@ std::vector<int> ProudCellLabels(const std::vector<Vec3f>& points_board, const s
     xyh.emplace_back(x, y, c.first / c.second);
   }
   if (xyh.size() < 10) return labels;
-  // Start from the board plane itself (refitted: within 0.01 degrees of the truth on the
-  // held-out household scans), not a least-squares fit of all cells, which the garment's
-  // footprint and the low rim tilt (4711_09: the cover level then hopped between rounds).
-  // Then a low quantile plane (the 20 % quantile of the cell heights, by iteratively
-  // reweighted least squares): the cover covers a fifth of the board or more, and the garment
+  // A low quantile plane first (the 20 % quantile of the cell heights, by iteratively
+  // reweighted least squares from the board plane itself), not a least-squares fit of all
+  // cells, which the garment's footprint and the low rim tilt (4711_09: the cover level then
+  // hopped between rounds): the cover covers a fifth of the board or more, and the garment
   // on it cannot tilt this plane as it tilts a fit of all cells or a refit aligned with a
   // garment larger than the uncovered board (dev 909_01: the cover ramped 2.6 mm along the
   // board frame, more than the tshirt's thickness, and the level picked was half cover, half
@@ -707,38 +707,14 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     // Hanging cloth lies along the garment's edge: within 3 cm (top view) of the garment.
     // Anything else below the board that matches a garment colour (a real table's side and
     // what stands under it) is not: uc3m blanket01_3d grew from 43k to 247k of 273k points.
-    constexpr double kNearCell = 0.01;
-    constexpr int kNearCells = 3;
-    float cxmin = 1e30f, cymin = 1e30f, cxmax = -1e30f, cymax = -1e30f;
-    for (std::uint32_t i : result.garment) {
-      cxmin = std::min(cxmin, points_board[i].x()), cxmax = std::max(cxmax, points_board[i].x());
-      cymin = std::min(cymin, points_board[i].y()), cymax = std::max(cymax, points_board[i].y());
-    }
-    const int near_cols = static_cast<int>((cxmax - cxmin) / kNearCell) + 2 * kNearCells + 2;
-    const int near_rows = static_cast<int>((cymax - cymin) / kNearCell) + 2 * kNearCells + 2;
-    cv::Mat near_board;
-    if (static_cast<double>(near_cols) * near_rows < 5e7) {
-      near_board = cv::Mat::zeros(near_rows, near_cols, CV_8U);
-      for (std::uint32_t i : result.garment)
-        near_board.at<std::uint8_t>(static_cast<int>((points_board[i].y() - cymin) / kNearCell) + kNearCells,
-                                    static_cast<int>((points_board[i].x() - cxmin) / kNearCell) + kNearCells) = 255;
-      cv::dilate(near_board, near_board,
-                 cv::getStructuringElement(cv::MORPH_RECT, {2 * kNearCells + 1, 2 * kNearCells + 1}));
-    }
-    const auto near_the_board = [&](const Vec3f& p) {
-      if (near_board.empty()) return true;
-      const double fx = std::floor((p.x() - cxmin) / kNearCell) + kNearCells;
-      const double fy = std::floor((p.y() - cymin) / kNearCell) + kNearCells;
-      return fx >= 0 && fy >= 0 && fx < near_cols && fy < near_rows &&
-             near_board.at<std::uint8_t>(static_cast<int>(fy), static_cast<int>(fx)) != 0;
-    };
+    const Footprint near_garment = MakeFootprint(points_board, result.garment, 0.01, 0.03, /*square=*/true);
     std::vector<std::uint32_t> grown = result.garment;
     for (std::size_t i = 0; i < points_board.size(); ++i) {
       // Below the board plane (the band just under it included, so the cloth turning down over
       // the edge stays connected to the top), down to overhang_depth.
       const float z = points_board[i].z();
       if (in_garment[i] || z >= 0.0f || z < -options.overhang_depth) continue;
-      if (!near_the_board(points_board[i])) continue;
+      if (!near_garment.mask.empty() && !near_garment.Contains(points_board[i])) continue;
       const Eigen::Vector3d c = cone(static_cast<std::uint32_t>(i));
       // Strictly nearer a garment colour than any cover colour (a tie is no evidence).
       double to_garment = std::numeric_limits<double>::infinity(), to_cover = to_garment;
