@@ -74,6 +74,15 @@ json ReadJsonFile(const std::string& path) {
   }
 }
 
+const std::vector<std::string>& DatasetRoles() {
+  static const std::vector<std::string> kRoles{"development", "tuning", "held-out"};
+  return kRoles;
+}
+
+std::string DatasetRoleLine(const Dataset& dataset) {
+  return dataset.role.empty() ? "not stated (no role in dataset.json)" : dataset.role;
+}
+
 Dataset ReadDataset(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw FileError(path, "no such file or folder");
@@ -115,6 +124,12 @@ Dataset ReadDataset(const std::string& path) {
     if (j.contains("robot_from_scan"))
       ds.robot_from_scan = IsometryFromJson(j["robot_from_scan"]);
     if (j.contains("label_field")) ds.label_field = j["label_field"].get<std::string>();
+    if (j.contains("role")) {
+      ds.role = j["role"].get<std::string>();
+      const std::vector<std::string>& roles = DatasetRoles();
+      if (std::find(roles.begin(), roles.end(), ds.role) == roles.end())
+        throw FileError(manifest, "role '" + ds.role + "' is not one of development, tuning, held-out");
+    }
     const fs::path root(ds.root.empty() ? "." : ds.root);
     ReadFrameKeys(j, root, ds.frame);
     for (DatasetScan& s : ds.scans) s.frame = ds.frame;

@@ -37,7 +37,17 @@ struct Dataset {
   std::optional<Eigen::Isometry3d> robot_from_scan;  // dataset.json "robot_from_scan"
   std::optional<std::string> label_field;            // dataset.json "label_field"
   DepthFrameOptions frame;  // dataset.json "intrinsics" (file or "default"), "depth_scale"
+  // dataset.json "role" (issue 23 item 9): "development" (changes are judged on it),
+  // "tuning" (thresholds are chosen on it) or "held-out" (made once by a recorded command and
+  // seed, never used to choose anything). "" when dataset.json does not say.
+  std::string role;
 };
+
+// "development", "tuning", "held-out".
+const std::vector<std::string>& DatasetRoles();
+// The role for a report's first lines: "development", ..., or "not stated (no role in
+// dataset.json)".
+std::string DatasetRoleLine(const Dataset& dataset);
 
 // A folder of scans (*.ply, *.pcd, depth frames NAME.depth.png/.tif), or one scan file (also
 // a frame's .png/.tif/.intrinsics.json). dataset.json keys read: "intrinsics", "depth_scale", "up" or "up_axis" ([x,y,z] or

@@ -11,8 +11,11 @@
 #include "core/timer.h"
 #include "eval/policy.h"
 #include "io/scan_io.h"
+#include "perception/normals.h"
 #include "perception/pipeline.h"
 #include "perception/presets.h"
+#include "perception/rsd.h"
+#include "perception/wild.h"
 
 namespace ironkit::eval {
 
@@ -72,6 +75,34 @@ PerceptionOptions OptionsFor(const std::string& descriptor, const Dataset& datas
   return p;
 }
 
+namespace {
+
+// The PCL-way pair on the garment of a run (PclWayTimes): PCL's normals once, then both
+// descriptors on them, with the options of the runs (normals and WiLD of `wild`, RSD of `rsd`).
+PclWayTimes TimePclWay(const std::vector<Vec3f>& garment_board, const PerceptionOptions& wild,
+                       const PerceptionOptions& rsd, int threads) {
+  PclWayTimes t;
+  t.garment_points = garment_board.size();
+  NormalOptions no = wild.normals;
+  no.threads = threads;
+  Timer timer;
+  const NormalsResult normals = EstimateNormalsPcl(garment_board, no);
+  t.normals_s = timer.Seconds();
+  WildOptions wo = wild.wild;
+  wo.threads = threads;
+  timer.Reset();
+  (void)ComputeWildPcl(garment_board, normals.normals, wo);
+  t.wild_s = timer.Seconds();
+  RsdOptions ro = rsd.rsd;
+  ro.threads = threads;
+  timer.Reset();
+  (void)ComputeRsd(garment_board, normals.normals, ro);  // pcl::RSDEstimation (perception/rsd.h)
+  t.rsd_s = timer.Seconds();
+  return t;
+}
+
+}  // namespace
+
 ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const EvalOptions& options,
                       int threads_per_run) {
   ScanEval out;
@@ -107,6 +138,10 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
   }
   int no_scene = 0;  // descriptors whose run found no plane / no garment
   std::string no_scene_status, no_scene_message;
+  const bool time_pcl_way = options.pcl_way_times && options.sweep_grid.empty() &&
+                            std::count(options.descriptors.begin(), options.descriptors.end(), "rsd") &&
+                            std::count(options.descriptors.begin(), options.descriptors.end(), "wild");
+  std::vector<Vec3f> timed_garment;  // the "wild" run's garment, for the PCL-way pair
   for (std::size_t k = 0; k < options.descriptors.size(); ++k) {
     const std::string& name = options.descriptors[k];
     PerceptionOptions p = OptionsFor(name, dataset, &entry, options);
@@ -126,6 +161,7 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
         d.sweep_reproduces_run =
             own.detected == d.scores.detected && own.intersection == d.scores.intersection;
       }
+      if (time_pcl_way && name == "wild") timed_garment = result.garment_board;
       if (k == 0) {
         out.garment_points = result.garment.size();
         if (garment_truth)
@@ -149,7 +185,8 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
     } catch (const std::exception& e) {
       d.status = "error";
       d.message = e.what();
-      // Scored as "nothing detected" so that the mean is not flattered by failures.
+      // Not scored (MissingScores names it, the means leave it out and are marked partial);
+      // its scores are those of "nothing detected" for the per-scan tables.
       d.scores = ScoreMasks(std::vector<std::uint8_t>(labels.per_vertex.size(), 0),
                             labels.per_vertex);
       if (!options.sweep_grid.empty()) d.sweep.assign(options.sweep_grid.size(), d.scores);
@@ -159,6 +196,14 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
   if (no_scene == static_cast<int>(options.descriptors.size())) {
     out.status = no_scene_status;
     out.message = no_scene_message;
+  }
+  if (time_pcl_way && timed_garment.size() >= 3) {
+    try {
+      out.pcl_way = TimePclWay(timed_garment, OptionsFor("wild", dataset, &entry, options),
+                               OptionsFor("rsd", dataset, &entry, options), threads_per_run);
+    } catch (const std::exception& e) {
+      out.message += (out.message.empty() ? "" : "; ") + std::string("PCL-way timing failed: ") + e.what();
+    }
   }
   return out;
 }
@@ -255,12 +300,14 @@ std::map<std::string, DescriptorSummary> Summarize(const std::vector<ScanEval>& 
     DescriptorSummary s;
     double jsi = 0, precision = 0, recall = 0, f1 = 0, dt = 0, tt = 0;
     int n_precision = 0, n_recall = 0, n_f1 = 0, n_dt = 0, n_tt = 0;
+    s.expected_scans = static_cast<int>(scans.size());
     for (const ScanEval& scan : scans) {
       if (!scan.evaluated) continue;
       auto it = scan.descriptors.find(name);
       if (it == scan.descriptors.end()) continue;
       const DescriptorEval& d = it->second;
       ++s.scans;
+      if (d.status == "error") continue;  // not scored: MissingScores names it
       if (d.scores.jsi) {
         jsi += *d.scores.jsi;
         ++s.scored_scans;
@@ -287,6 +334,37 @@ std::map<std::string, DescriptorSummary> Summarize(const std::vector<ScanEval>& 
   return summary;
 }
 
+std::vector<std::string> MissingScores(const DatasetEval& eval) {
+  std::vector<std::string> out;
+  for (const ScanEval& s : eval.scans) {
+    for (const std::string& d : eval.descriptors) {
+      auto it = s.descriptors.find(d);
+      if (!s.evaluated) {
+        out.push_back(s.entry.name + ": " + d + ": not scored: scan " + s.status +
+                      (s.message.empty() ? "" : ": " + s.message));
+      } else if (it == s.descriptors.end()) {
+        out.push_back(s.entry.name + ": " + d + ": not scored: not run");
+      } else if (it->second.status == "error") {
+        out.push_back(s.entry.name + ": " + d + ": not scored: the run failed: " + it->second.message);
+      }
+    }
+  }
+  return out;
+}
+
+PclWaySummary SummarizePclWay(const std::vector<ScanEval>& scans) {
+  PclWaySummary out;
+  double w = 0, r = 0;
+  for (const ScanEval& s : scans) {
+    if (!s.pcl_way) continue;
+    w += s.pcl_way->normals_s + s.pcl_way->wild_s;
+    r += s.pcl_way->normals_s + s.pcl_way->rsd_s;
+    ++out.scans;
+  }
+  if (out.scans) out.mean_wild_s = w / out.scans, out.mean_rsd_s = r / out.scans;
+  return out;
+}
+
 std::optional<double> SummaryValue(const std::map<std::string, DescriptorSummary>& summary,
                                    const std::string& descriptor, const std::string& field) {
   auto it = summary.find(descriptor);
@@ -300,6 +378,7 @@ std::optional<double> SummaryValue(const std::map<std::string, DescriptorSummary
   if (field == "mean_total_time_s") return s.mean_total_time_s;
   if (field == "scans") return s.scans;
   if (field == "scored_scans") return s.scored_scans;
+  if (field == "expected_scans") return s.expected_scans;
   if (field == "precision_scans") return s.precision_scans;
   if (field == "recall_scans") return s.recall_scans;
   if (field == "f1_scans") return s.f1_scans;

@@ -39,6 +39,17 @@ struct DescriptorEval {
   bool sweep_reproduces_run = true;
 };
 
+// Speed like for like (issue 23 item 2): the paper compares WiLD and RSD on the same machinery.
+// Per scan, on the garment the evaluation segmented: PCL's normals once (pcl::NormalEstimationOMP,
+// the authors' way), then the PCL-way WiLD (perception/wild.h ComputeWildPcl) and PCL's RSD
+// (pcl::RSDEstimation) on those same normals, each timed. Both sides include the normals time.
+struct PclWayTimes {
+  double normals_s = 0.0;
+  double wild_s = 0.0;  // ComputeWildPcl alone
+  double rsd_s = 0.0;   // pcl::RSDEstimation alone
+  std::size_t garment_points = 0;
+};
+
 struct ScanEval {
   DatasetScan entry;
   // "ok"; "unreadable" (the reader failed); a LabelStatus ("no_labels",
@@ -54,6 +65,7 @@ struct ScanEval {
   std::optional<double> segmentation_jsi;
   std::map<std::string, DescriptorEval> descriptors;
   std::vector<std::string> figures;  // files from EvalOptions::figures
+  std::optional<PclWayTimes> pcl_way;  // EvalOptions::pcl_way_times, when wild and rsd both ran
   bool evaluated = false;  // read and labelled, so the descriptors were run and scored
 };
 
@@ -62,11 +74,17 @@ struct ScanEval {
 // labelled scan with nothing detected counts with 0. Precision is undefined without a
 // detection (|A| = 0): its mean is over the scans with a detection (precision_scans), which
 // can be fewer; recall over the scans with labels.
+// Scored = the scan was read and labelled and the detector's run did not fail ("error"); a
+// no-plane / no-garment / no-wrinkle result is scored (nothing detected). An evaluation is
+// complete when every scan is scored by every detector (issue 23 item 3); otherwise its means
+// are partial: over scored_scans of expected_scans (MissingScores names the others).
 struct DescriptorSummary {
   std::optional<double> mean_jsi, mean_precision, mean_recall, mean_f1;
   std::optional<double> mean_descriptor_time_s, mean_total_time_s;
   int scans = 0;         // scans with labels on which the descriptor was run
-  int scored_scans = 0;  // of those, with a JSI (A or B non-empty): the JSI mean's count
+  int scored_scans = 0;  // of those, scored (every scored scan has a JSI): the JSI mean's count
+  int expected_scans = 0;  // N: every scan of the run
+  bool partial() const { return scored_scans < expected_scans; }
   int precision_scans = 0;  // the count behind mean_precision (scans with |A| > 0)
   int recall_scans = 0;     // behind mean_recall (|B| > 0)
   int f1_scans = 0;         // behind mean_f1 (A u B non-empty; equals scored_scans)
@@ -108,6 +126,9 @@ struct EvalOptions {
   bool use_dataset_label_field = true;
   int jobs = 1;  // scans in flight; each run gets max(1, cores / jobs) threads
   std::vector<ThresholdPair> sweep_grid;  // non-empty: score every pair per scan (tuning)
+  // Time the PCL-way pair (PclWayTimes) on each scan when a WiLD run and "rsd" both run and
+  // no sweep was asked for (tuning needs no times).
+  bool pcl_way_times = true;
   // Called after each scan (from the worker that finished it; calls are serialised). When it
   // throws, no further scan starts and EvaluateDataset rethrows once the scans in flight end.
   std::function<void(std::size_t done, std::size_t total, const ScanEval&)> on_scan_done;
@@ -143,6 +164,17 @@ DatasetEval EvaluateDataset(const Dataset& dataset, const EvalOptions& options);
 
 std::map<std::string, DescriptorSummary> Summarize(const std::vector<ScanEval>& scans,
                                                    const std::vector<std::string>& descriptors);
+
+// Every (scan, detector) of the run that was not scored, with why: "paper10_04: rsd: labels
+// unreadable: ..." (the scan's status and message, or the run's error). Empty = complete.
+std::vector<std::string> MissingScores(const DatasetEval& eval);
+
+// Means of the PCL-way times over the scans that have them (n with them).
+struct PclWaySummary {
+  std::optional<double> mean_wild_s, mean_rsd_s;  // normals + descriptor on each side
+  int scans = 0;
+};
+PclWaySummary SummarizePclWay(const std::vector<ScanEval>& scans);
 
 // Looks up "DESC.FIELD" in a summary (for gates); none when missing or null.
 std::optional<double> SummaryValue(const std::map<std::string, DescriptorSummary>& summary,

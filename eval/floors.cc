@@ -40,6 +40,7 @@ Floors ReadFloors(const std::string& path) {
   Floors out;
   out.source = path;
   out.why = j["why"].get<std::string>();
+  if (j.contains("date") && j["date"].is_string()) out.date = j["date"].get<std::string>();
   for (auto it = j["descriptors"].begin(); it != j["descriptors"].end(); ++it) {
     const std::string d = it.key();
     if (!it.value().is_object()) throw FileError(path, "descriptors." + d + " is not an object");
@@ -98,7 +99,8 @@ FloorOutcome CheckFloors(const DatasetEval& eval, const Floors& floors) {
     }
   }
   o.message = std::string(o.passed ? "floors passed: " : "floors FAILED: ") + std::to_string(held) +
-              " of " + std::to_string(o.checked) + " floors held (" + floors.source + ")";
+              " of " + std::to_string(o.checked) + " floors held (" + floors.source +
+              (floors.date.empty() ? std::string() : ", set " + floors.date) + ")";
   return o;
 }
 

@@ -5,7 +5,7 @@
 // fails here.
 //
 // File format:
-//   {"why": "...", "dataset": "datasets/paper10", "margin_per_scan": 0.05, ...,
+//   {"why": "...", "date": "2026-12-21", "dataset": "datasets/paper10", "margin_per_scan": 0.05, ...,
 //    "descriptors": {"wild": {"mean_jsi": 0.33, "scans": {"paper10_00": 0.30, ...}}, ...}}
 // Every value is a JSI fraction in [0, 1]. Keys other than "descriptors" are documentation.
 #pragma once
@@ -27,6 +27,7 @@ struct DescriptorFloors {
 struct Floors {
   std::string source;  // the file
   std::string why;     // its "why" field
+  std::string date;    // its "date" field: when the floors were set (pre-registered), "" if none
   std::map<std::string, DescriptorFloors> descriptors;
 };
 

@@ -12,7 +12,7 @@ namespace {
 const char* const kFields[] = {"mean_jsi",  "mean_precision",         "mean_recall",
                                "mean_f1",   "mean_descriptor_time_s", "mean_total_time_s",
                                "scans",     "scored_scans",           "precision_scans",
-                               "recall_scans", "f1_scans"};
+                               "recall_scans", "f1_scans",            "expected_scans"};
 
 class Parser {
  public:
@@ -157,6 +157,15 @@ GateOutcome EvaluateGate(const Gate& gate, const MetricLookup& lookup) {
   out.message = "gate '" + gate.text + "' " + (out.passed ? "passed" : "failed") + ": " +
                 Format(a) + " " + gate.op + " " + Format(b) + " is " +
                 (out.passed ? "true" : "false");
+  return out;
+}
+
+std::vector<std::string> PartialGateFailures(const std::vector<Gate>& gates, bool floors, std::size_t missing) {
+  const std::string why = ": the evaluation is partial (" + std::to_string(missing) +
+                          " scan x detector scores missing), so its means cannot pass a gate";
+  std::vector<std::string> out;
+  for (const Gate& g : gates) out.push_back("gate '" + g.text + "' failed" + why);
+  if (floors) out.push_back("floors failed" + why);
   return out;
 }
 

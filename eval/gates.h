@@ -53,4 +53,9 @@ GateOutcome EvaluateGate(const Gate& gate, const MetricLookup& lookup);
 
 bool IsSummaryField(const std::string& field);
 
+// Issue 23 item 3: an evaluation with scans not scored (MissingScores, `missing` of them) has
+// partial means, and every gate fails on it: one failure line per --require gate and one for
+// the floors when there are floors.
+std::vector<std::string> PartialGateFailures(const std::vector<Gate>& gates, bool floors, std::size_t missing);
+
 }  // namespace ironkit::eval

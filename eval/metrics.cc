@@ -16,11 +16,11 @@ Scores ScoreMasks(const std::vector<std::uint8_t>& detected,
     s.intersection += a && b;
     s.union_size += a || b;
   }
-  if (s.union_size > 0) s.jsi = double(s.intersection) / double(s.union_size);
+  s.correct_nothing = s.union_size == 0;
+  s.jsi = s.correct_nothing ? 1.0 : double(s.intersection) / double(s.union_size);
   if (s.detected > 0) s.precision = double(s.intersection) / double(s.detected);
   if (s.labelled > 0) s.recall = double(s.intersection) / double(s.labelled);
-  if (s.detected + s.labelled > 0)
-    s.f1 = 2.0 * double(s.intersection) / double(s.detected + s.labelled);
+  s.f1 = s.correct_nothing ? 1.0 : 2.0 * double(s.intersection) / double(s.detected + s.labelled);
   return s;
 }
 

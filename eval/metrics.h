@@ -18,14 +18,19 @@ struct Scores {
   std::size_t labelled = 0;      // |B|
   std::size_t intersection = 0;  // |A n B|
   std::size_t union_size = 0;    // |A u B|
-  std::optional<double> jsi;        // |A n B| / |A u B|; none when A and B are both empty
+  // The scan's score (issue 23 item 4: ONE definition, used by the sweep, the summaries, the
+  // floors and the reports): |A n B| / |A u B|, and 1 when A and B are both empty: nothing
+  // detected on a scan labelled flat is a correct answer, a success, not an absence. So every
+  // scored scan has a JSI and every threshold pair of a sweep is scored on the same scans.
+  std::optional<double> jsi;
+  bool correct_nothing = false;  // A and B both empty (the JSI of 1 above)
   // |A n B| / |A|; none when A is empty (nothing detected: no detection to be precise about).
   // Policy: the mean precision averages the scans with a detection only, and every report
   // prints that count beside it (DescriptorSummary::precision_scans).
   std::optional<double> precision;
   std::optional<double> recall;     // |A n B| / |B|; none when B is empty
-  // 2|A n B| / (|A| + |B|) (= 2PR/(P+R) where both exist); defined whenever A u B is
-  // non-empty, so a labelled scan with nothing detected scores F1 = 0 and stays in the mean.
+  // 2|A n B| / (|A| + |B|) (= 2PR/(P+R) where both exist); a labelled scan with nothing
+  // detected scores F1 = 0 and stays in the mean; 1 for a correct nothing, as the JSI.
   std::optional<double> f1;
 };
 

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "eval/policy.h"
+#include "perception/detectors.h"
 
 namespace ironkit::eval {
 
@@ -30,63 +31,85 @@ std::string F(const char* format, double v) {
   std::snprintf(buf, sizeof(buf), format, v);
   return buf;
 }
-std::string RunName(const std::string& run) {
-  return run == kPaperRun ? "WiLD (paper preset)" : "WiLD";
+
+ClaimVerdict Accuracy(const std::string& run, const DescriptorSummary& w, const DescriptorSummary* rsd) {
+  const std::string name = RunDisplayName(run);
+  ClaimVerdict v{"accuracy", run, std::nullopt, std::nullopt, std::nullopt, ""};
+  if (!rsd) {
+    v.text = "Accuracy claim (" + PaperClaims()[0].statement + ") not tested for " + name +
+             ": run rsd too (--descriptors wild,rsd).";
+  } else if (w.partial() || rsd->partial()) {
+    v.text = "Accuracy claim not tested for " + name + ": the means are partial (" + name + " n=" +
+             std::to_string(w.scored_scans) + " of " + std::to_string(w.expected_scans) + ", RSD n=" +
+             std::to_string(rsd->scored_scans) + " of " + std::to_string(rsd->expected_scans) + ").";
+  } else if (!w.mean_jsi || !rsd->mean_jsi) {
+    v.text = "Accuracy claim not testable for " + name + ": a run has no scored scan.";
+  } else {
+    const double a = *w.mean_jsi, b = *rsd->mean_jsi;
+    v.wild = a;
+    v.rsd = b;
+    const bool rel = AccuracyRelative(a, b), abs = AccuracyAbsolute(a, b);
+    v.reproduced = rel;
+    std::ostringstream os;
+    os << "Accuracy claim (" << PaperClaims()[0].statement << "; paper 64.43 % vs 38.10 %, "
+       << "ratio 1.69, +26.33 points), " << name << ": " << (rel ? "REPRODUCED" : "NOT REPRODUCED")
+       << ": " << F("%.2f", 100 * a) << " % vs RSD " << F("%.2f", 100 * b) << " %, "
+       << (b > 0 ? "ratio " + F("%.2f", a / b) : std::string("RSD at 0")) << ", "
+       << F("%+.2f", 100 * (a - b)) << " points (rule: ratio > 1.25; absolute reading > +25 points: "
+       << (abs ? "yes" : "no") << ").";
+    v.text = os.str();
+  }
+  return v;
+}
+
+// One speed pair: a verdict when like_for_like, else the ratio for information only.
+ClaimVerdict Speed(const std::string& pair, const std::string& pair_text, std::optional<double> wild_s,
+                   std::optional<double> rsd_s, bool like_for_like, const std::string& why_not) {
+  ClaimVerdict v{"speed", pair, std::nullopt, wild_s, rsd_s, ""};
+  const std::string head = "Speed claim (" + PaperClaims()[1].statement + "; paper 35.68 s vs 51.22 s, "
+                           "speed ratio 1.44), " + pair_text;
+  if (!wild_s || !rsd_s) {
+    v.text = head + ": not tested (" + (why_not.empty() ? std::string("no time measured") : why_not) + ").";
+    return v;
+  }
+  const double a = *wild_s, b = *rsd_s;
+  const std::string numbers = F("%.3f", a) + " s vs RSD " + F("%.3f", b) + " s, speed ratio " +
+                              (a > 0 ? F("%.2f", b / a) : std::string("inf"));
+  if (!like_for_like) {
+    v.text = head + ": NO VERDICT, not like for like (" + why_not + "): " + numbers + ".";
+    return v;
+  }
+  v.reproduced = SpeedClaim(a, b);
+  v.text = head + ": " + (*v.reproduced ? "REPRODUCED" : "NOT REPRODUCED") + ": " + numbers + " (rule: > 1.40).";
+  return v;
 }
 }  // namespace
 
-std::vector<ClaimVerdict> CheckPaperClaims(const std::map<std::string, DescriptorSummary>& summary) {
+std::vector<ClaimVerdict> CheckPaperClaims(const std::map<std::string, DescriptorSummary>& summary,
+                                           const PclWaySummary& pcl_way) {
   std::vector<ClaimVerdict> out;
-  const auto rsd = summary.find("rsd");
-  for (const char* run_name : {"wild", kPaperRun}) {
-    const std::string run = run_name;
+  const auto rsd_it = summary.find("rsd");
+  const DescriptorSummary* rsd = rsd_it == summary.end() ? nullptr : &rsd_it->second;
+  for (const char* run : {"wild", kWildTunedRun, kPaperRun}) {
     const auto w = summary.find(run);
-    if (w == summary.end()) continue;
-    const std::string name = RunName(run);
-    {
-      ClaimVerdict v{"accuracy", run, std::nullopt, std::nullopt, std::nullopt, ""};
-      if (rsd == summary.end()) {
-        v.text = "Accuracy claim (" + PaperClaims()[0].statement + ") not tested for " + name +
-                 ": run rsd too (--descriptors wild,rsd).";
-      } else if (!w->second.mean_jsi || !rsd->second.mean_jsi) {
-        v.text = "Accuracy claim not testable for " + name + ": a run has no scored scan.";
-      } else {
-        const double a = *w->second.mean_jsi, b = *rsd->second.mean_jsi;
-        v.wild = a;
-        v.rsd = b;
-        const bool rel = AccuracyRelative(a, b), abs = AccuracyAbsolute(a, b);
-        v.reproduced = rel;
-        std::ostringstream os;
-        os << "Accuracy claim (" << PaperClaims()[0].statement << "; paper 64.43 % vs 38.10 %, "
-           << "ratio 1.69, +26.33 points), " << name << ": " << (rel ? "REPRODUCED" : "NOT REPRODUCED")
-           << ": " << F("%.2f", 100 * a) << " % vs RSD " << F("%.2f", 100 * b) << " %, "
-           << (b > 0 ? "ratio " + F("%.2f", a / b) : std::string("RSD at 0")) << ", "
-           << F("%+.2f", 100 * (a - b)) << " points (rule: ratio > 1.25; absolute reading > +25 points: "
-           << (abs ? "yes" : "no") << ").";
-        v.text = os.str();
-      }
-      out.push_back(v);
-    }
-    {
-      ClaimVerdict v{"speed", run, std::nullopt, std::nullopt, std::nullopt, ""};
-      const auto* wt = &w->second.mean_descriptor_time_s;
-      if (rsd == summary.end() || !*wt || !rsd->second.mean_descriptor_time_s) {
-        v.text = "Speed claim (" + PaperClaims()[1].statement + ") not tested for " + name + ".";
-      } else {
-        const double a = **wt, b = *rsd->second.mean_descriptor_time_s;
-        v.wild = a;
-        v.rsd = b;
-        v.reproduced = SpeedClaim(a, b);
-        std::ostringstream os;
-        os << "Speed claim (" << PaperClaims()[1].statement << "; paper 35.68 s vs 51.22 s, "
-           << "speed ratio 1.44), " << name << ": " << (*v.reproduced ? "REPRODUCED" : "NOT REPRODUCED")
-           << ": " << F("%.3f", a) << " s vs RSD " << F("%.3f", b) << " s, speed ratio "
-           << (a > 0 ? F("%.2f", b / a) : std::string("inf")) << " (rule: > 1.40).";
-        v.text = os.str();
-      }
-      out.push_back(v);
-    }
+    if (w != summary.end()) out.push_back(Accuracy(run, w->second, rsd));
   }
+  const auto wild = summary.find("wild");
+  if (wild == summary.end() || !rsd) return out;
+  const bool partial = wild->second.partial() || rsd->partial();
+  out.push_back(Speed("pcl", "pair PCL way (PCL normals + the PCL-way WiLD vs the same PCL normals + PCL's RSD, " +
+                                 std::to_string(pcl_way.scans) + " scans)",
+                      partial ? std::nullopt : pcl_way.mean_wild_s, partial ? std::nullopt : pcl_way.mean_rsd_s,
+                      true, partial ? "the means are partial" : "no PCL-way times in this run"));
+  const DetectorInfo* rsd_info = FindDetector("rsd");
+  const bool own_rsd = rsd_info && rsd_info->implementation == "ironkit";
+  out.push_back(Speed("ironkit",
+                      "pair ironkit (ironkit's fast normals + WiLD vs the rsd run: " +
+                          (rsd_info ? rsd_info->implementation : std::string("?")) + " RSD on ironkit's normals)",
+                      partial ? std::nullopt : wild->second.mean_descriptor_time_s,
+                      partial ? std::nullopt : rsd->mean_descriptor_time_s, own_rsd,
+                      partial ? "the means are partial"
+                              : "ironkit has no RSD of its own yet: the rsd run is PCL's RSDEstimation"));
   return out;
 }
 

@@ -8,6 +8,12 @@
 //  - speed: "WiLD is more than 40 % faster than RSD" (35.677 s vs 51.22 s), read as a speed
 //    ratio: RSD time / WiLD time > 1.40 (paper 1.44). (The reading "WiLD takes < 60 % of RSD's
 //    time" fails the paper's own numbers: 35.68 > 0.6 x 51.22 = 30.73.)
+// Like for like (issue 23): the accuracy verdict is given for every WiLD run, "wild" (the
+// paper's thresholds), "wild_tuned" (tuned by the baselines' protocol) and "paper" (preset);
+// the speed verdict for each pair on the same machinery: "pcl" (the PCL-way WiLD against PCL's
+// RSD on the same PCL normals, PclWayTimes) and "ironkit" (ironkit's fast WiLD against
+// ironkit's own RSD: a verdict only when the "rsd" detector is ironkit's implementation,
+// DetectorInfo::implementation; otherwise the ratio is shown as not like for like).
 // Every rule is checked against the paper's own numbers in the tests: a rule the paper fails
 // is the wrong reading.
 #pragma once
@@ -37,13 +43,16 @@ bool SpeedClaim(double wild_time_s, double rsd_time_s);  // rsd / wild > 1.40
 
 struct ClaimVerdict {
   std::string claim;      // PaperClaim::id
-  std::string wild_run;   // "wild" or "paper"
+  std::string wild_run;   // accuracy: "wild", "wild_tuned" or "paper"; speed: the pair, "pcl" or "ironkit"
   std::optional<bool> reproduced;  // none: not testable (a run missing, no scored scan)
   std::optional<double> wild, rsd;  // the measured means
   std::string text;       // one sentence for the report
 };
 
-// Verdicts of every claim for each WiLD run present ("wild", "paper") against "rsd".
-std::vector<ClaimVerdict> CheckPaperClaims(const std::map<std::string, DescriptorSummary>& summary);
+// Accuracy verdicts for each WiLD run present ("wild", "wild_tuned", "paper") against "rsd",
+// then the speed verdicts of the pairs ("pcl" from pcl_way, "ironkit" from the runs' times).
+// A partial summary (DescriptorSummary::partial) gives no verdict.
+std::vector<ClaimVerdict> CheckPaperClaims(const std::map<std::string, DescriptorSummary>& summary,
+                                           const PclWaySummary& pcl_way = {});
 
 }  // namespace ironkit::eval

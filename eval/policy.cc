@@ -1,5 +1,6 @@
 #include "eval/policy.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "core/check.h"
@@ -46,15 +47,36 @@ TuningSplitChoice ChooseTuningSplit(const TuningSplitRequest& request) {
 }
 
 std::vector<std::string> AllRuns() {
-  std::vector<std::string> runs = RegisteredDetectors();
+  std::vector<std::string> runs;
+  for (const std::string& d : RegisteredDetectors()) {
+    runs.push_back(d);
+    if (d == "wild") runs.push_back(kWildTunedRun);
+  }
   runs.push_back(kPaperRun);
   return runs;
 }
 
-bool IsKnownRun(const std::string& run) { return run == kPaperRun || FindDetector(run) != nullptr; }
+bool IsKnownRun(const std::string& run) {
+  return run == kPaperRun || run == kWildTunedRun || FindDetector(run) != nullptr;
+}
+
+std::string RunDisplayName(const std::string& run) {
+  if (run == "wild") return "WiLD (paper thresholds)";
+  if (run == kWildTunedRun) return "WiLD (tuned like the baselines)";
+  if (run == kPaperRun) return "WiLD, paper preset";
+  if (run == "rsd") return "RSD";
+  return run;
+}
+
+std::string PaperBandText() {
+  const DetectorInfo* wild = FindDetector("wild");
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%g / %g", wild ? wild->lower_threshold : 0.0, wild ? wild->upper_threshold : 0.0);
+  return buf;
+}
 
 std::string DetectorOfRun(const std::string& run) {
-  if (run == kPaperRun) return "wild";
+  if (run == kPaperRun || run == kWildTunedRun) return "wild";
   IRONKIT_CHECK(FindDetector(run) != nullptr, "unknown descriptor '", run, "'");
   return run;
 }

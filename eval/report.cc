@@ -14,6 +14,7 @@
 #include "eval/paper_claims.h"
 #include "eval/policy.h"
 #include "perception/detectors.h"
+#include "perception/options_json.h"
 
 namespace ironkit::eval {
 namespace fs = std::filesystem;
@@ -23,7 +24,7 @@ const PaperNumbers* PaperNumbersFor(const std::string& descriptor) {
   // Table I of the paper: mean JSI and mean time over the 10 experiments.
   static const PaperNumbers kWild{0.6443, 35.677};
   static const PaperNumbers kRsd{0.3810, 51.22};
-  if (descriptor == "wild" || descriptor == kPaperRun) return &kWild;
+  if (descriptor == "wild" || descriptor == kWildTunedRun || descriptor == kPaperRun) return &kWild;
   if (descriptor == "rsd") return &kRsd;
   return nullptr;
 }
@@ -79,12 +80,13 @@ std::string CsvText(const std::string& s) {
 std::string WithCount(const std::string& mean, int n) {
   return mean + " (n=" + std::to_string(n) + ")";
 }
-std::string DisplayName(const std::string& d) {
-  if (d == "wild") return "WiLD";
-  if (d == kPaperRun) return "WiLD, paper preset";
-  if (d == "rsd") return "RSD";
-  return d;
+// A mean of a detector's summary: "57.45 (n=10)", or "63.73 (n=9 of 10, PARTIAL)" when a scan
+// of the run was not scored (issue 23 item 3: a partial mean never looks like a whole one).
+std::string MeanCell(const std::string& mean, int n, const DescriptorSummary& s) {
+  if (!s.partial()) return WithCount(mean, n);
+  return mean + " (n=" + std::to_string(n) + " of " + std::to_string(s.expected_scans) + ", PARTIAL)";
 }
+std::string DisplayName(const std::string& d) { return RunDisplayName(d); }
 
 // --- a small document model rendered both as Markdown and as HTML ---
 struct Table {
@@ -137,20 +139,53 @@ std::string MetadataSummary(const std::string& metadata_json) {
   return out;
 }
 
-std::string ClaimStatement(const DatasetEval& eval) {
-  std::string out;
-  for (const ClaimVerdict& v : CheckPaperClaims(eval.summary)) out += (out.empty() ? "" : " ") + v.text;
+std::vector<std::string> ClaimStatements(const DatasetEval& eval) {
+  std::vector<std::string> out;
+  for (const ClaimVerdict& v : CheckPaperClaims(eval.summary, SummarizePclWay(eval.scans)))
+    out.push_back(v.text);
   if (out.empty())
-    out = "The paper's claims (WiLD vs RSD) were not tested: run both (--descriptors wild,rsd).";
+    out.push_back("The paper's claims (WiLD vs RSD) were not tested: run both (--descriptors wild,rsd).");
   return out;
+}
+
+// The rule text of a run from the options it used (issue 23 item 7).
+std::string RuleOf(const std::string& run, const ReportInputs& in) {
+  if (!IsKnownRun(run)) return "";
+  const DetectorInfo* info = FindDetector(DetectorOfRun(run));
+  if (!info) return "";
+  PerceptionOptions p = DefaultOptionsFor(info->name);
+  if (in.options.contains(run)) {
+    try {
+      p = FromJson(in.options.at(run), p);
+    } catch (const std::exception&) {
+      return DescribeDetector(*info, p) + " (defaults: the run's options could not be read)";
+    }
+  }
+  return DescribeDetector(*info, p);
+}
+
+// Which partial means the run has, one line ("" when complete).
+std::string PartialNote(const DatasetEval& eval) {
+  std::string out;
+  for (const std::string& d : eval.descriptors) {
+    const DescriptorSummary& s = eval.summary.at(d);
+    if (s.partial())
+      out += (out.empty() ? "" : ", ") + DisplayName(d) + " " + std::to_string(s.scored_scans) + " of " +
+             std::to_string(s.expected_scans);
+  }
+  if (out.empty()) return "";
+  return "PARTIAL EVALUATION (--allow-missing): not every scan was scored by every detector (" + out +
+         " scans scored); every mean below is over its n only, no claim verdict is given and every "
+         "gate fails. The scans not scored and why are listed under the per-scan results.";
 }
 
 std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in) {
   std::vector<Block> doc;
   doc.push_back(Heading(1, "ironkit evaluation: " + eval.dataset.name));
   doc.push_back(Text("Dataset: " + eval.dataset.root + " (" + std::to_string(eval.scans.size()) +
-                     " scans). Command:"));
+                     " scans). Role: " + DatasetRoleLine(eval.dataset) + ". Command:"));
   doc.push_back(Code(in.command_line));
+  if (const std::string partial = PartialNote(eval); !partial.empty()) doc.push_back(Text(partial));
   for (const std::string& n : in.notes) doc.push_back(Text(n));
 
   // Table I layout.
@@ -169,29 +204,35 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
       time.push_back(e && s.evaluated ? Num(e->descriptor_time_s) : "-");
     }
     const DescriptorSummary& sum = eval.summary.at(d);
-    jsi.push_back(WithCount(Pct(sum.mean_jsi), sum.scored_scans));
-    time.push_back(WithCount(Num(sum.mean_descriptor_time_s), sum.time_scans));
+    jsi.push_back(MeanCell(Pct(sum.mean_jsi), sum.scored_scans, sum));
+    time.push_back(MeanCell(Num(sum.mean_descriptor_time_s), sum.time_scans, sum));
     t1.rows.push_back(jsi);
     t1.rows.push_back(time);
   }
   doc.push_back(TableBlock(t1));
   doc.push_back(Text("JSI = |A n B| / |A u B| over the scan's input vertices: A = vertices whose "
                      "top-view pixel is in the wrinkle region (all blobs), B = labelled vertices; "
-                     "n/a when both are empty (counted, left out of the mean). Time = the "
+                     "1 when both are empty (a scan labelled flat where nothing was detected: a "
+                     "correct answer, scored as a success; eval/metrics.h, the same score in the "
+                     "threshold sweep). Time = the "
                      "detector's own work (normals only for detectors that use them, the "
                      "descriptor and, for a detector with its own region stage, that stage), "
                      "as the paper's time, wall clock on the machine below "
                      "(" + std::to_string(in.jobs) + " scan(s) in flight, " +
                      std::to_string(in.threads_per_run) + " thread(s) each). A scan where the "
                      "perception found no plane, no garment or no wrinkle scores as \"nothing "
-                     "detected\" (JSI 0 when labelled) and stays in the mean. n = the scans "
-                     "behind each mean."));
-  if (eval.summary.count("wild") || eval.summary.count(kPaperRun))
-    doc.push_back(Text("WiLD = the paper's descriptor and thresholds inside ironkit's pipeline "
-                       "(with the fixes of the README's deviations table: relief gate, span floor, "
-                       "minimum blob area, overhang crop, colour-height segmentation, ...). "
-                       "\"WiLD, paper preset\" = exactly the paper's pipeline with the paper's "
-                       "parameters (--preset paper: every deviation at its paper value)."));
+                     "detected\" (JSI 0 when labelled) and stays in the mean; a run that failed "
+                     "is not scored (the evaluation fails unless --allow-missing, and its means "
+                     "are then marked PARTIAL). n = the scans behind each mean."));
+  if (eval.summary.count("wild") || eval.summary.count(kWildTunedRun) || eval.summary.count(kPaperRun))
+    doc.push_back(Text("WiLD (paper thresholds) = the paper's descriptor and thresholds " + PaperBandText() +
+                       " inside ironkit's pipeline (with the fixes of the README's deviations table: "
+                       "relief gate, span floor, minimum blob area, overhang crop, colour-height "
+                       "segmentation, ...). WiLD (tuned like the baselines) = the same run with its "
+                       "thresholds chosen on the tuning split by the one protocol every baseline's "
+                       "are (the best mean JSI there). \"WiLD, paper preset\" = exactly the paper's "
+                       "pipeline with the paper's parameters (--preset paper: every deviation at its "
+                       "paper value)."));
   Table legend;
   legend.header = {"#", "Scan", "Status", "Labelled vertices", "Label source", "Metadata"};
   for (std::size_t i = 0; i < eval.scans.size(); ++i) {
@@ -210,19 +251,19 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
   for (const std::string& d : eval.descriptors) {
     const DescriptorSummary& s = eval.summary.at(d);
     const PaperNumbers* p = PaperNumbersFor(d);
-    sum.rows.push_back({DisplayName(d), WithCount(Pct(s.mean_jsi), s.scored_scans),
+    sum.rows.push_back({DisplayName(d), MeanCell(Pct(s.mean_jsi), s.scored_scans, s),
                         p ? Pct(p->mean_jsi) : "-",
-                        WithCount(Num(s.mean_descriptor_time_s), s.time_scans),
+                        MeanCell(Num(s.mean_descriptor_time_s), s.time_scans, s),
                         p ? Fmt("%.3f", p->mean_descriptor_time_s) : "-",
-                        WithCount(Pct(s.mean_precision), s.precision_scans),
-                        WithCount(Pct(s.mean_recall), s.recall_scans),
-                        WithCount(Pct(s.mean_f1), s.f1_scans), std::to_string(s.scans)});
+                        MeanCell(Pct(s.mean_precision), s.precision_scans, s),
+                        MeanCell(Pct(s.mean_recall), s.recall_scans, s),
+                        MeanCell(Pct(s.mean_f1), s.f1_scans, s), std::to_string(s.scans)});
   }
   doc.push_back(TableBlock(sum));
   doc.push_back(Text(
-      "Each mean is over the n scans shown beside it. JSI and F1 = 2|A n B| / (|A| + |B|) are "
-      "defined whenever A u B is non-empty, so a labelled scan with nothing detected counts "
-      "with 0. Precision |A n B| / |A| is undefined when nothing was detected: its mean is over "
+      "Each mean is over the n scans shown beside it. JSI and F1 = 2|A n B| / (|A| + |B|): a "
+      "labelled scan with nothing detected counts with 0, a flat scan with nothing detected "
+      "with 1. Precision |A n B| / |A| is undefined when nothing was detected: its mean is over "
       "the scans with a detection only (its n can be smaller; such a scan still counts in JSI, "
       "recall and F1). Recall is over the scans with labels."));
   {
@@ -234,7 +275,32 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
                    : "Garment IoU: no scan of this dataset records which vertices are garment (vertex "
                      "property garment or part), so the segmentation is not scored."));
   }
-  doc.push_back(Text(ClaimStatement(eval)));
+  doc.push_back(Heading(2, "The paper's claims"));
+  for (const std::string& c : ClaimStatements(eval)) doc.push_back(Text(c));
+  {
+    const PclWaySummary pcl = SummarizePclWay(eval.scans);
+    if (pcl.scans > 0 && eval.summary.count("wild") && eval.summary.count("rsd")) {
+      Table sp;
+      sp.header = {"Speed pair", "WiLD time (s)", "RSD time (s)", "Speed ratio", "Like for like"};
+      const DetectorInfo* rsd_info = FindDetector("rsd");
+      const bool own = rsd_info && rsd_info->implementation == "ironkit";
+      auto ratio = [](std::optional<double> w, std::optional<double> r) {
+        return w && r && *w > 0 ? Fmt("%.2f", *r / *w) : std::string("n/a");
+      };
+      sp.rows.push_back({"PCL way: PCL normals + PCL-way WiLD vs PCL normals + PCL RSD (same normals)",
+                         WithCount(Num(pcl.mean_wild_s), pcl.scans), WithCount(Num(pcl.mean_rsd_s), pcl.scans),
+                         ratio(pcl.mean_wild_s, pcl.mean_rsd_s), "yes"});
+      const DescriptorSummary& w = eval.summary.at("wild");
+      const DescriptorSummary& r = eval.summary.at("rsd");
+      sp.rows.push_back({"ironkit: fast normals + WiLD vs the rsd run (" +
+                             (rsd_info ? rsd_info->implementation : std::string("?")) + ")",
+                         WithCount(Num(w.mean_descriptor_time_s), w.time_scans),
+                         WithCount(Num(r.mean_descriptor_time_s), r.time_scans),
+                         ratio(w.mean_descriptor_time_s, r.mean_descriptor_time_s),
+                         own ? "yes" : "no: ironkit has no RSD of its own (the rsd run is PCL's)"});
+      doc.push_back(TableBlock(sp));
+    }
+  }
   doc.push_back(Text("The paper's times were measured on an Intel Core i7-4790 @ 3.60GHz with "
                      "PCL 1.7 on real KinectFusion scans; times here are on " +
                      in.machine.cpu_model + " and are not comparable one to one."));
@@ -249,8 +315,7 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
     const bool band = it != in.thresholds.end() && (!info || info->uses_thresholds);
     th.rows.push_back({DisplayName(d), band ? Fmt("%.2f", it->second.thresholds.lower) : "-",
                        band ? Fmt("%.2f", it->second.thresholds.upper) : "-",
-                       it == in.thresholds.end() ? "-" : it->second.source,
-                       info ? info->description : ""});
+                       it == in.thresholds.end() ? "-" : it->second.source, RuleOf(d, in)});
   }
   doc.push_back(TableBlock(th));
   std::string tuning =
@@ -258,10 +323,11 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
       "normalised min-max over the inner mask, and the wrinkle region is the set of inner-mask "
       "pixels with lower < v < upper, blobs below the minimum area removed (paper eq. 6). ";
   if (!in.tuning_split.empty()) {
-    tuning += "The thresholds of the baselines (every descriptor but WiLD and its paper preset, "
-              "which keep the paper's 0.4 / 0.95) were chosen on the tuning split " + in.tuning_split + " (" +
-              std::to_string(in.tuning_scans) + " scans) as the pair with the highest mean "
-              "JSI there, never on the evaluated scans";
+    tuning += "One protocol for every detector with a band: its thresholds were chosen on the tuning "
+              "split " + in.tuning_split + " (" + std::to_string(in.tuning_scans) + " scans) as the pair with "
+              "the highest mean JSI there, never on the evaluated scans. This holds for every baseline and "
+              "for WiLD (tuned like the baselines); WiLD (paper thresholds) and WiLD, paper preset keep the "
+              "paper's " + PaperBandText() + " to show the paper's method as published";
     if (!in.sweep_csv.empty()) tuning += "; the whole sweep is in " + in.sweep_csv;
     tuning += ".";
   } else {
@@ -301,6 +367,7 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
   }
   doc.push_back(TableBlock(ps));
   for (const std::string& n : notes) doc.push_back(Text(n));
+  for (const std::string& m : MissingScores(eval)) doc.push_back(Text("Not scored: " + m));
 
   if (!in.gates.empty()) {
     doc.push_back(Heading(2, "Gates"));
@@ -517,6 +584,8 @@ json ResultsJson(const DatasetEval& eval, const ReportInputs& in) {
                      {"mean_total_time_s", OrNull(s.mean_total_time_s)},
                      {"scans", s.scans},
                      {"scored_scans", s.scored_scans},
+                     {"expected_scans", s.expected_scans},
+                     {"partial", s.partial()},
                      {"precision_scans", s.precision_scans},
                      {"recall_scans", s.recall_scans},
                      {"f1_scans", s.f1_scans},
@@ -527,6 +596,17 @@ json ResultsJson(const DatasetEval& eval, const ReportInputs& in) {
   const GarmentSummary garment = SummarizeGarment(eval.scans);
   j["garment_iou"] = {{"mean", OrNull(garment.mean_iou)}, {"scans", garment.scans}, {"of", garment.evaluated}};
   j["gates"] = in.gates;
+  j["dataset_role"] = eval.dataset.role.empty() ? json(nullptr) : json(eval.dataset.role);
+  j["missing_scores"] = MissingScores(eval);
+  json claims = json::array();
+  for (const ClaimVerdict& v : CheckPaperClaims(eval.summary, SummarizePclWay(eval.scans)))
+    claims.push_back({{"claim", v.claim}, {"run", v.wild_run},
+                      {"reproduced", v.reproduced ? json(*v.reproduced) : json(nullptr)},
+                      {"wild", OrNull(v.wild)}, {"rsd", OrNull(v.rsd)}, {"text", v.text}});
+  j["claims"] = claims;
+  json rules = json::object();
+  for (const std::string& d : eval.descriptors) rules[d] = RuleOf(d, in);
+  j["rules"] = rules;
   return j;
 }
 
@@ -549,6 +629,17 @@ std::string ResultsCsv(const DatasetEval& eval) {
           << CsvNum(e.total_time_s) << ',' << CsvNum(e.thresholds.lower) << ','
           << CsvNum(e.thresholds.upper) << '\n';
     }
+  }
+  // One "mean" row per descriptor: its status says complete or "partial n of N".
+  for (const std::string& d : eval.descriptors) {
+    const auto it = eval.summary.find(d);
+    if (it == eval.summary.end()) continue;
+    const DescriptorSummary& m = it->second;
+    const std::string n = std::to_string(m.scored_scans) + " of " + std::to_string(m.expected_scans);
+    csv << "mean,," << (m.partial() ? "partial " + n : "complete " + n) << ",,,,," << d << ",n=" << n << ','
+        << CsvNum(m.mean_jsi) << ',' << CsvNum(m.mean_precision) << ',' << CsvNum(m.mean_recall) << ','
+        << CsvNum(m.mean_f1) << ",," << CsvNum(m.mean_descriptor_time_s) << ','
+        << CsvNum(m.mean_total_time_s) << ",,\n";
   }
   return csv.str();
 }

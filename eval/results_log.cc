@@ -70,6 +70,7 @@ Scores ScoresFromJson(const json& j) {
   s.labelled = j.at("labelled").get<std::size_t>();
   s.intersection = j.at("intersection").get<std::size_t>();
   s.union_size = j.at("union").get<std::size_t>();
+  s.correct_nothing = s.union_size == 0;
   s.jsi = OptDouble(j, "jsi");
   s.precision = OptDouble(j, "precision");
   s.recall = OptDouble(j, "recall");
@@ -190,6 +191,11 @@ json ScanEvalToJson(const ScanEval& s, const std::string& out_dir) {
           {"segmentation_jsi", OrNull(s.segmentation_jsi)},
           {"evaluated", s.evaluated},
           {"figures", figures},
+          {"pcl_way", s.pcl_way ? json{{"normals_s", s.pcl_way->normals_s},
+                                       {"wild_s", s.pcl_way->wild_s},
+                                       {"rsd_s", s.pcl_way->rsd_s},
+                                       {"garment_points", s.pcl_way->garment_points}}
+                                 : json(nullptr)},
           {"descriptors", ds}};
 }
 
@@ -205,6 +211,11 @@ ScanEval ScanEvalFromJson(const json& j, const DatasetScan& entry, const std::st
     s.label_source = j.at("label_source").get<std::string>();
     s.segmentation_jsi = OptDouble(j, "segmentation_jsi");
     s.evaluated = j.at("evaluated").get<bool>();
+    if (j.contains("pcl_way") && !j.at("pcl_way").is_null()) {
+      const json& t = j.at("pcl_way");
+      s.pcl_way = PclWayTimes{t.at("normals_s").get<double>(), t.at("wild_s").get<double>(),
+                              t.at("rsd_s").get<double>(), t.at("garment_points").get<std::size_t>()};
+    }
     for (const json& f : j.at("figures")) {
       const fs::path p(f.get<std::string>());
       s.figures.push_back(p.is_absolute() ? p.string() : (fs::path(out_dir) / p).string());

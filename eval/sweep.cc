@@ -73,7 +73,8 @@ std::vector<SweepRow> AggregateSweep(const std::vector<ThresholdPair>& grid,
     for (const std::vector<Scores>& scan : per_scan) {
       IRONKIT_CHECK(scan.size() == grid.size(), "AggregateSweep: a scan has ", scan.size(),
                     " scores for ", grid.size(), " threshold pairs");
-      if (!scan[k].jsi) continue;
+      IRONKIT_CHECK(scan[k].jsi.has_value(), "AggregateSweep: a scan has no JSI for pair ", k,
+                    ": every pair must be scored on the same scans");
       sum += *scan[k].jsi;
       ++rows[k].scored_scans;
     }

@@ -42,7 +42,9 @@ std::vector<Scores> SweepScan(const Scan& scan, const PerceptionResult& result,
                               const std::vector<ThresholdPair>& grid,
                               const RegionOptions& region);
 
-// Mean JSI per pair over scans (a scan whose JSI is none is left out of that mean).
+// Mean JSI per pair over scans: every pair over every scan (Scores::jsi is defined for every
+// scored scan, a correct nothing on a flat scan being 1). @throws Error when a scan lacks a
+// pair's JSI (pairs would be scored on different scans).
 struct SweepRow {
   ThresholdPair thresholds;
   std::optional<double> mean_jsi;

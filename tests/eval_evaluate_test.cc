@@ -180,13 +180,14 @@ TEST_F(EvalEndToEnd, ReportFilesAndSchema) {
   std::ifstream md(out / "report.md");
   std::stringstream text;
   text << md.rdbuf();
-  EXPECT_NE(text.str().find("| WiLD | JSI (%) |"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("| WiLD (paper thresholds) | JSI (%) |"), std::string::npos) << text.str();
   EXPECT_NE(text.str().find("64.43"), std::string::npos);
   // Issue 12 item 1: the count behind every mean, in every format.
   for (const char* k : {"scored_scans", "precision_scans", "recall_scans", "f1_scans", "time_scans"})
     EXPECT_TRUE(j["summary"]["wild"].contains(k)) << k;
   EXPECT_EQ(summary.at("wild").f1_scans, result.summary.at("wild").f1_scans);
-  const std::string n = "(n=" + std::to_string(result.summary.at("wild").scored_scans) + ")";
+  // Two of the four scans are not scored (no labels, labels of the wrong length): partial.
+  const std::string n = "(n=" + std::to_string(result.summary.at("wild").scored_scans) + " of 4, PARTIAL)";
   EXPECT_NE(text.str().find(n), std::string::npos) << text.str();
   std::ifstream html(out / "report.html");
   std::stringstream html_text;
@@ -203,7 +204,7 @@ TEST_F(EvalEndToEnd, ReportShowsNoBandForADetectorWithItsOwnRegionStage) {
   inputs.thresholds["wild"] = {{0.4, 0.95}, "paper III-B"};
   inputs.thresholds["height"] = {{0.4, 0.95}, "absolute heights"};
   const std::string md = ReportMarkdown(result, inputs, dir_->string());
-  EXPECT_NE(md.find("| WiLD | 0.40 | 0.95 | paper III-B |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| WiLD (paper thresholds) | 0.40 | 0.95 | paper III-B |"), std::string::npos) << md;
   EXPECT_NE(md.find("| height | - | - | absolute heights |"), std::string::npos) << md;
 }
 

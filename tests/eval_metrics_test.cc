@@ -47,12 +47,17 @@ TEST(EvalMetrics, JsiByHandOverInputVertices) {
   EXPECT_EQ(GarmentInputMask(scan, result), (std::vector<std::uint8_t>{0, 1, 1, 0, 1, 1, 1, 0}));
 }
 
-TEST(EvalMetrics, BothEmptyIsNullNotZero) {
+TEST(EvalMetrics, BothEmptyIsACorrectNothing) {
+  // Issue 23 item 4: nothing detected on a scan labelled flat is a success (JSI and F1 1);
+  // precision and recall stay undefined.
   const Scores s = ScoreMasks({0, 0, 0}, {0, 0, 0});
-  EXPECT_FALSE(s.jsi.has_value());
+  ASSERT_TRUE(s.jsi.has_value());
+  EXPECT_DOUBLE_EQ(*s.jsi, 1.0);
+  EXPECT_TRUE(s.correct_nothing);
   EXPECT_FALSE(s.precision.has_value());
   EXPECT_FALSE(s.recall.has_value());
-  EXPECT_FALSE(s.f1.has_value());
+  ASSERT_TRUE(s.f1.has_value());
+  EXPECT_DOUBLE_EQ(*s.f1, 1.0);
 }
 
 TEST(EvalMetrics, NothingDetectedScoresZero) {
@@ -139,7 +144,9 @@ TEST(EvalMetrics, ScoreResultTakesNormalsPlusDescriptorTime) {
   EXPECT_DOUBLE_EQ(*d.scores.jsi, 1.0);
 }
 
-TEST(EvalMetrics, SummaryExcludesNullJsiFromTheMeanButCountsTheScan) {
+// Issue 23 item 4: a flat scan with nothing detected scores 1 and counts like any scan; a scan
+// without labels is not scored (the mean is partial: 3 of 4).
+TEST(EvalMetrics, SummaryCountsACorrectNothingAndMarksAnUnscoredScan) {
   std::vector<ScanEval> scans(3);
   const std::vector<std::vector<std::uint8_t>> det = {{1, 1, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}};
   const std::vector<std::vector<std::uint8_t>> lab = {{1, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}};
@@ -155,9 +162,11 @@ TEST(EvalMetrics, SummaryExcludesNullJsiFromTheMeanButCountsTheScan) {
   const auto summary = Summarize(scans, {"wild"});
   const DescriptorSummary& s = summary.at("wild");
   EXPECT_EQ(s.scans, 3);
-  EXPECT_EQ(s.scored_scans, 2);
+  EXPECT_EQ(s.scored_scans, 3);
+  EXPECT_EQ(s.expected_scans, 4);
+  EXPECT_TRUE(s.partial());
   ASSERT_TRUE(s.mean_jsi);
-  EXPECT_DOUBLE_EQ(*s.mean_jsi, (0.5 + 1.0) / 2.0);
+  EXPECT_DOUBLE_EQ(*s.mean_jsi, (0.5 + 1.0 + 1.0) / 3.0);
   ASSERT_TRUE(s.mean_descriptor_time_s);
   EXPECT_DOUBLE_EQ(*s.mean_descriptor_time_s, 2.0);
   EXPECT_EQ(SummaryValue(summary, "wild", "mean_jsi"), s.mean_jsi);

@@ -38,16 +38,22 @@ TEST(EvalPaperClaims, VerdictsPerWildRun) {
   s["paper"].mean_descriptor_time_s = 0.06;
   s["rsd"].mean_jsi = 0.57;
   s["rsd"].mean_descriptor_time_s = 2.5;
-  const std::vector<ClaimVerdict> v = CheckPaperClaims(s);
+  PclWaySummary pcl;
+  pcl.mean_wild_s = 1.0;
+  pcl.mean_rsd_s = 1.5;
+  pcl.scans = 10;
+  const std::vector<ClaimVerdict> v = CheckPaperClaims(s, pcl);
+  // Accuracy per WiLD run (wild, paper), then speed per pair (pcl, ironkit).
   ASSERT_EQ(v.size(), 4u);
   EXPECT_EQ(v[0].claim, "accuracy");
   EXPECT_EQ(v[0].wild_run, "wild");
   EXPECT_EQ(v[0].reproduced, false);
   EXPECT_NE(v[0].text.find("NOT REPRODUCED"), std::string::npos) << v[0].text;
-  EXPECT_EQ(v[1].claim, "speed");
-  EXPECT_EQ(v[1].reproduced, true);
-  EXPECT_EQ(v[2].wild_run, "paper");
-  EXPECT_EQ(v[2].reproduced, false);  // 0.70 / 0.57 = 1.23 < 1.25
+  EXPECT_EQ(v[1].wild_run, "paper");
+  EXPECT_EQ(v[1].reproduced, false);  // 0.70 / 0.57 = 1.23 < 1.25
+  EXPECT_EQ(v[2].claim, "speed");
+  EXPECT_EQ(v[2].wild_run, "pcl");
+  EXPECT_EQ(v[2].reproduced, true);  // 1.5 / 1.0 > 1.40
   // Without rsd nothing is testable.
   s.erase("rsd");
   for (const ClaimVerdict& c : CheckPaperClaims(s)) EXPECT_FALSE(c.reproduced.has_value()) << c.text;

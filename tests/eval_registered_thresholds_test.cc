@@ -22,6 +22,8 @@ TEST(RegisteredThresholds, EqualTheBandsOfTheCommittedReport) {
   for (auto it = j["thresholds"].begin(); it != j["thresholds"].end(); ++it) {
     const std::string source = it.value()["source"].get<std::string>();
     if (source.rfind("tuned on", 0) != 0) continue;  // paper / own region stage
+    // WiLD tuned like the baselines (issue 23): the registered "wild" band stays the paper's.
+    if (it.key() == "wild_tuned") continue;
     const DetectorInfo* d = FindDetector(it.key());
     ASSERT_NE(d, nullptr) << it.key();
     ++tuned;

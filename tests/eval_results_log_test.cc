@@ -218,7 +218,11 @@ class EvalResumeCli : public ::testing::Test {
   }
   static fs::path Data() { return *dir_ / "data"; }
   static fs::path Tune() { return *dir_ / "tune"; }
-  static std::string Common() { return Data().string() + " --descriptors wild,height --no-tune --no-figures -j 1"; }
+  // --allow-missing: s03's labels are garbage on purpose (its status; the rest carry on), and
+  // an evaluation with a scan not scored fails without it (issue 23 item 3).
+  static std::string Common() {
+    return Data().string() + " --descriptors wild,height --no-tune --no-figures -j 1 --allow-missing";
+  }
 
   // Runs `ironkit eval ARGS`; stderr to *err; exit code.
   static int Run(const std::string& args, std::string* err) {
@@ -351,7 +355,7 @@ TEST_F(EvalResumeCli, MergedShardsEqualOneProcessAndTheMergeChecksItsShards) {
   EXPECT_EQ(Run("--merge " + sharded.string(), &err), 1);
   EXPECT_NE(err.find("shard 2/3 is missing"), std::string::npos) << err;
   ASSERT_EQ(Run(Common() + " -o " + sharded.string() + thresholds + " --shard 2/3", &err), 0) << err;
-  ASSERT_EQ(Run("--merge " + sharded.string(), &err), 0) << err;
+  ASSERT_EQ(Run("--merge " + sharded.string() + " --allow-missing", &err), 0) << err;
   EXPECT_EQ(Stable(sharded / "results.json"), Stable(whole / "results.json"));
   EXPECT_EQ(StableCsv(sharded / "results.csv"), StableCsv(whole / "results.csv"));
   for (const char* f : {"report.md", "report.html"}) EXPECT_TRUE(fs::exists(sharded / f)) << f;

@@ -376,7 +376,7 @@ bool FinishReport(const std::string& out, const eval::DatasetEval& result, eval:
                   const std::vector<eval::Gate>& gates,
                   const std::map<std::string, eval::DescriptorSummary>& reference_summary,
                   const std::string& gate_prefix, bool charts, bool quiet,
-                  const std::optional<eval::Floors>& floors) {
+                  const std::optional<eval::Floors>& floors, bool* incomplete) {
   for (const eval::ScanEval& s : result.scans)
     if (!s.figures.empty()) inputs.figures.per_scan[s.entry.name] = s.figures;
 #ifdef IRONKIT_HAVE_RENDER
@@ -385,8 +385,19 @@ bool FinishReport(const std::string& out, const eval::DatasetEval& result, eval:
   (void)charts;
 #endif
   bool passed = true;
+  // Complete or failed (issue 23 item 3): every scan not scored is named; with --allow-missing
+  // the report is written with partial means and every gate fails.
+  const std::vector<std::string> missing = eval::MissingScores(result);
+  *incomplete = !missing.empty();
+  for (const std::string& m : missing) std::fprintf(stderr, "ironkit eval: %snot scored: %s\n", gate_prefix.c_str(), m.c_str());
   if (result.interrupted) {
     if (!gates.empty()) inputs.gates.push_back("gates not evaluated: the run was interrupted");
+  } else if (!missing.empty()) {
+    for (const std::string& line : eval::PartialGateFailures(gates, floors.has_value(), missing.size())) {
+      inputs.gates.push_back(gate_prefix + line);
+      std::fprintf(stderr, "ironkit eval: %s%s\n", gate_prefix.c_str(), line.c_str());
+      passed = false;
+    }
   } else {
     for (const eval::Gate& g : gates) {
       const eval::GateOutcome o = eval::EvaluateGate(g, [&](const eval::GateMetric& m) {
@@ -413,13 +424,15 @@ bool FinishReport(const std::string& out, const eval::DatasetEval& result, eval:
   }
   eval::WriteReport(out, result, inputs);
   if (!quiet) {
-    std::printf("%s: %zu scans -> %s%s\n", result.dataset.root.c_str(), result.scans.size(), out.c_str(),
+    std::printf("%s (role: %s): %zu scans -> %s%s\n", result.dataset.root.c_str(),
+                eval::DatasetRoleLine(result.dataset).c_str(), result.scans.size(), out.c_str(),
                 result.interrupted ? " (interrupted: report of the finished scans)" : "");
     for (const std::string& d : result.descriptors) {
       const eval::DescriptorSummary& s = result.summary.at(d);
-      std::printf("  %-18s mean JSI %-9s (n=%d of %d)  F1 %s (n=%d)  precision %s (n=%d)  "
+      std::printf("  %-18s mean JSI %-9s (n=%d of %d%s)  F1 %s (n=%d)  precision %s (n=%d)  "
                   "recall %s (n=%d)  detector time %s s (n=%d)\n",
-                  d.c_str(), Pct(s.mean_jsi).c_str(), s.scored_scans, s.scans, Pct(s.mean_f1).c_str(),
+                  d.c_str(), Pct(s.mean_jsi).c_str(), s.scored_scans, s.expected_scans,
+                  s.partial() ? ", PARTIAL" : "", Pct(s.mean_f1).c_str(),
                   s.f1_scans, Pct(s.mean_precision).c_str(), s.precision_scans, Pct(s.mean_recall).c_str(),
                   s.recall_scans,
                   s.mean_descriptor_time_s ? std::to_string(*s.mean_descriptor_time_s).c_str() : "n/a",
@@ -458,7 +471,7 @@ std::vector<eval::Gate> ParseGates(const std::vector<std::string>& gates) {
 
 // `ironkit eval --merge OUT`: one report from the shards' logs.
 int RunMerge(const std::string& outdir, std::vector<std::string> gates, std::string reference, bool quiet,
-             const std::optional<eval::Floors>& floors) {
+             const std::optional<eval::Floors>& floors, bool allow_missing) {
   std::vector<std::string> dirs;
   std::error_code ec;
   if (fs::is_directory(fs::path(outdir) / "shards", ec)) {
@@ -469,7 +482,7 @@ int RunMerge(const std::string& outdir, std::vector<std::string> gates, std::str
     std::sort(dirs.begin(), dirs.end());
   }
   if (dirs.empty()) throw FileError(outdir, "no shards/ folder here or in its subfolders: nothing to merge");
-  bool all_passed = true;
+  bool all_passed = true, any_incomplete = false;
   for (const std::string& dir : dirs) {
     eval::MergedRun merged;
     try {
@@ -508,10 +521,13 @@ int RunMerge(const std::string& outdir, std::vector<std::string> gates, std::str
       return 2;
     }
     const std::string prefix = dirs.size() > 1 ? merged.eval.dataset.name + ": " : "";
+    bool incomplete = false;
     if (!FinishReport(dir, merged.eval, inputs, parsed, reference_summary, prefix,
-                      r.at("charts").get<bool>(), quiet, floors))
+                      r.at("charts").get<bool>(), quiet, floors, &incomplete))
       all_passed = false;
+    any_incomplete |= incomplete;
   }
+  if (any_incomplete && !allow_missing) return 1;
   return all_passed ? 0 : kExitGateFailed;
 }
 
@@ -542,21 +558,23 @@ int RunEval(int argc, char** argv) {
       "descriptor time). A dataset is a folder of *.ply/*.pcd scans with per-vertex labels (see\n"
       "datasets/README.md). Writes OUTDIR/results.json, results.csv, report.md, report.html,\n"
       "results.jsonl (one line per finished scan, appended as each finishes: --resume continues\n"
-      "from it), thresholds.json and, with a tuning split, threshold_sweep.csv. The baselines'\n"
-      "thresholds (every descriptor but WiLD, which keeps the paper's 0.4/0.95) come from the\n"
-      "tuning split, never from the evaluated scans. SIGINT/SIGTERM: the scans in flight finish,\n"
+      "from it), thresholds.json and, with a tuning split, threshold_sweep.csv. One tuning\n"
+      "protocol: every run with a band (the baselines and wild_tuned) takes the best pair of the\n"
+      "tuning split, never of the evaluated scans; wild and paper keep the paper's thresholds\n"
+      "(" + eval::PaperBandText() + "). Complete or failed: a scan some detector could not score is named\n"
+      "and the exit is 1 (with --allow-missing: partial means, every gate fails). SIGINT/SIGTERM: the scans in flight finish,\n"
       "the report of the finished scans is written, exit 128+signal (a second signal abandons\n"
       "the scans in flight). Shards: --tune-only once (or --tune-only --shard I/N per tuning\n"
       "shard, then --tune-merge OUT), then --shard I/N --thresholds FILE per shard (a scan's\n"
       "shard is a hash of its name), then --merge OUT; --slurm submits all that as Slurm jobs.\n"
-      "Exit: 0 ok, 1 error, 2 usage, 3 a --require gate failed, 130/143 stopped.",
+      "Exit: 0 ok, 1 error or a scan not scored, 2 usage, 3 a --require gate failed, 130/143 stopped.",
       "ironkit eval"};
   std::vector<std::string> datasets, gates, settings, sbatch_args;
   std::string outdir, descriptors_arg = "wild,rsd", config, label_field = "label", tune, reference, floors_file,
                       up, figures_arg = "labels,wild2d", shard_arg, thresholds_file, merge_dir,
                       watch_dir, tune_merge_dir;
   bool no_tune = false, quiet = false, progress = false, no_figures = false, resume = false,
-       tune_only = false, slurm = false;
+       tune_only = false, slurm = false, allow_missing = false;
   int jobs = 1, threads = 0;
   double sweep_step = 0.05;
   SlurmOptions slurm_options;
@@ -585,6 +603,9 @@ int RunEval(int argc, char** argv) {
   app.add_option("--require", gates,
                  "accuracy gate, e.g. wild.mean_jsi>=0.60, wild.mean_jsi>=1.25*rsd.mean_jsi, "
                  "wild.mean_jsi>=ref.wild.mean_jsi-0.02 (repeatable; exit 3 when one fails)");
+  app.add_flag("--allow-missing", allow_missing,
+               "finish when a scan is not scored by every detector: every mean is marked partial "
+               "(n of N), no claim verdict, every --require gate and floor fails (without it: exit 1)");
   app.add_option("--reference", reference, "results.json whose summary the 'ref.' gate terms read");
   app.add_option("--floors", floors_file,
                  "committed absolute JSI floors per descriptor and per scan (e.g. "
@@ -658,7 +679,8 @@ int RunEval(int argc, char** argv) {
       return 2;
     }
     return RunMerge(merge_dir, gates, reference, quiet,
-                    floors_file.empty() ? std::nullopt : std::optional<eval::Floors>(eval::ReadFloors(floors_file)));
+                    floors_file.empty() ? std::nullopt : std::optional<eval::Floors>(eval::ReadFloors(floors_file)),
+                    allow_missing);
   }
   if (datasets.empty() || outdir.empty()) {
     std::fprintf(stderr, "ironkit eval: DATASET and -o OUTDIR are required (or --merge OUT)\n");
@@ -794,7 +816,8 @@ int RunEval(int argc, char** argv) {
       paper.insert(paper.end(), settings.begin(), settings.end());
       options.perception_for[d] = LoadPerceptionOptions("wild", config, paper, "", up_default, threads);
     } else {
-      options.perception_for[d] = LoadPerceptionOptions(d, config, settings, "", up_default, threads);
+      options.perception_for[d] =
+          LoadPerceptionOptions(eval::DetectorOfRun(d), config, settings, "", up_default, threads);
     }
   }
   options.perception = options.perception_for.at(descriptors.front());
@@ -887,7 +910,9 @@ int RunEval(int argc, char** argv) {
                            p.region.upper_threshold != info->upper_threshold;
       th.choices[d] = {{p.region.lower_threshold, p.region.upper_threshold},
                        changed ? std::string("--config/--set")
-                               : info->thresholds_source + (d == eval::kPaperRun ? " (paper preset)" : "")};
+                               : info->thresholds_source + (d == eval::kPaperRun       ? " (paper preset)"
+                                                            : d == eval::kWildTunedRun ? " (not tuned: no tuning split)"
+                                                                                       : "")};
     }
     th.tuning_split = tune;
   }
@@ -966,6 +991,10 @@ int RunEval(int argc, char** argv) {
                    StopSignals::Name().c_str(), tuned.scans.size(), tune_set.scans.size());
       return StopSignals::ExitCode();
     }
+    // The tuning split is complete or the run fails too (issue 23 item 3).
+    const std::vector<std::string> tune_missing = eval::MissingScores(tuned);
+    for (const std::string& m : tune_missing) std::fprintf(stderr, "ironkit eval: tuning split: not scored: %s\n", m.c_str());
+    if (!tune_missing.empty() && !allow_missing) return 1;
     ChooseFromSweeps(tuned.scans, descriptors, tune_options.sweep_grid, tune, outdir, &th);
   }
   for (const auto& [d, c] : th.choices) options.thresholds[d] = c.thresholds;
@@ -979,7 +1008,7 @@ int RunEval(int argc, char** argv) {
   figures.charts = !no_figures;
 #endif
 
-  bool all_passed = true;
+  bool all_passed = true, any_incomplete = false;
   for (std::size_t k = 0; k < sets.size(); ++k) {
     const eval::Dataset& set = sets[k];
     const std::string out = out_of(set);
@@ -1106,9 +1135,12 @@ int RunEval(int argc, char** argv) {
       if (!finished.empty())
         inputs.notes.push_back("Resumed: " + std::to_string(finished.size()) + " scan(s) came from " +
                                log_path + " of an earlier run.");
+      bool incomplete = false;
       if (!FinishReport(out, result, inputs, parsed_gates, reference_summary,
-                        sets.size() > 1 ? set.name + ": " : std::string(), figures.charts, quiet, floors))
+                        sets.size() > 1 ? set.name + ": " : std::string(), figures.charts, quiet, floors,
+                        &incomplete))
         all_passed = false;
+      any_incomplete |= incomplete;
     }
     if (ran.interrupted) {
       std::fprintf(stderr, "ironkit eval: %s: stopped after %zu of %zu scans; every finished scan is in %s; "
@@ -1116,6 +1148,11 @@ int RunEval(int argc, char** argv) {
                    StopSignals::Name().c_str(), result.scans.size(), mine.size(), log_path.c_str());
       return StopSignals::ExitCode();
     }
+  }
+  if (any_incomplete && !allow_missing) {
+    std::fprintf(stderr, "ironkit eval: incomplete evaluation: the scans above were not scored (the report "
+                         "marks its means partial); fix them, or pass --allow-missing\n");
+    return 1;
   }
   return all_passed ? 0 : kExitGateFailed;
 }

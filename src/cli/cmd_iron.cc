@@ -113,6 +113,7 @@ int RunIron(int argc, char** argv) {
   double tolerance = control::kReplayTolerance;
   control::ClosedLoopOptions cfg;
   std::vector<double> reach{cfg.reach_centre.x(), cfg.reach_centre.y()};
+  std::vector<double> calibration_noise{1000.0 * cfg.calibration.translation_m, cfg.calibration.rotation_deg};
   bool quiet = false, progress = false;
   app.add_option("--arm", arm, "mock, or recorded:LOG to replay a log (default mock)");
   app.add_option("--scene", scene_seed, "synthetic scene seed (default 1)");
@@ -138,6 +139,12 @@ int RunIron(int argc, char** argv) {
   app.add_option("--max-piece-length", cfg.max_piece_length, "m of path ironed per base placement (default 0.3)")
       ->check(FiniteRange(1e-3, 100.0));
   app.add_option("--board-below-waist", cfg.board_below_waist, "m, board top below the waist while ironing (default 0.18)");
+  app.add_option("--calibration-noise", calibration_noise,
+                 "synthetic scenes: error of the robot's camera calibration robot_from_scan, MM,DEG "
+                 "(a fixed rigid error per trial; default 2,0.5; 0,0 = the simulator's truth)")
+      ->expected(2)
+      ->delimiter(',')
+      ->check(FiniteRange(0.0, 100.0));
   app.add_option("--max-board-tilt", cfg.max_board_tilt_deg,
                  "deg, refuse a perceived board whose normal is further than this from robot +z (default 3)");
   app.add_option("--detector", detector, "wrinkle detector of the perception (default height; wild = the paper's)");
@@ -152,6 +159,8 @@ int RunIron(int argc, char** argv) {
   app.add_flag("--progress", progress, "force progress lines on stderr");
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress); rc >= 0) return rc;
   cfg.reach_centre = Eigen::Vector2d(reach[0], reach[1]);
+  cfg.calibration.translation_m = calibration_noise[0] / 1000.0;
+  cfg.calibration.rotation_deg = calibration_noise[1];
   cfg.seed = scene_seed;
   if (!ApplyPerceptionPreset("iron", "--perception-preset", perception_preset, detector_opt->count() > 0, &detector,
                              &perception_set))
@@ -219,7 +228,7 @@ int RunIron(int argc, char** argv) {
     so.preset = preset;
     so.seed = scene_seed;
     so.index = scene_index;
-    control::SyntheticIroningScene scene(synth::MakeScene(so), perception, scene_seed);
+    control::SyntheticIroningScene scene(synth::MakeScene(so), perception, scene_seed, cfg.calibration);
     control::ClosedLoopResult r = control::RunClosedLoop(scene, cfg, label);
     WriteLoop(dir, r, cfg);
     return r;
@@ -228,7 +237,7 @@ int RunIron(int argc, char** argv) {
     const control::ClosedLoopResult r = run_scene(index, outdir, "scene");
     if (!quiet) {
       std::printf("%s", r.BriefReport().c_str());
-      PrintSteadyForce(control::ForceSummary(r.Passes(), true), ", ");
+      PrintSteadyForce(control::ForceSummary(r.Passes(), true, cfg.controller), ", ");
       std::printf("\n");
     }
     return 0;
@@ -260,8 +269,8 @@ int RunIron(int argc, char** argv) {
                         {"perception_converged_trials", believed},
                         {"all_converged", converged == trials},
                         {"summary", table.summary},
-                        {"force_tracking_error", control::ForceSummary(all, false)},
-                        {"force_tracking_error_steady", control::ForceSummary(all, true)}};
+                        {"force_tracking_error", control::ForceSummary(all, false, cfg.controller)},
+                        {"force_tracking_error_steady", control::ForceSummary(all, true, cfg.controller)}};
   eval::WriteTextFile((fs::path(outdir) / "run.json").string(), summary.dump(2) + "\n");
   if (!quiet) {
     std::printf("%s\n", table.markdown.c_str());

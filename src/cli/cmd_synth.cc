@@ -111,6 +111,10 @@ int RunSynth(int argc, char** argv) {
   app.add_option("--preset", options.preset, "paper10, tune, mixed, hard, dense, room, household")
       ->capture_default_str();
   app.add_option("--seed", options.seed, "scene seed")->capture_default_str();
+  app.add_option("--role", options.role,
+                 "dataset.json role: development, tuning or held-out (default: tuning for the tune "
+                 "preset, else development; a held-out set: --role held-out once, its seed recorded)")
+      ->check(CLI::IsMember({"development", "tuning", "held-out"}));
   app.add_option("--count", options.count, "number of scans (default: the preset's count)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--first", options.first, "first scene index (default 0)")->check(CLI::NonNegativeNumber);

@@ -3,7 +3,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
+#include <random>
 #include <sstream>
 
 #include "core/check.h"
@@ -16,6 +18,7 @@ using nlohmann::json;
 
 void ClosedLoopOptions::Check() const {
   controller.Check();
+  calibration.Check();
   arm_model.Check();
   mock.Check();
   IRONKIT_CHECK_OPTION(max_iterations >= 1, "ClosedLoopOptions.max_iterations", max_iterations, ">= 1");
@@ -195,7 +198,36 @@ ClosedLoopResult RunClosedLoop(IroningScene& scene, const ClosedLoopOptions& cfg
   return out;
 }
 
-json ForceSummary(const std::vector<IroningResult>& passes, bool steady) {
+void CalibrationNoise::Check() const {
+  IRONKIT_CHECK_OPTION(std::isfinite(translation_m) && translation_m >= 0 && translation_m <= 0.1,
+                       "CalibrationNoise.translation_m", translation_m, "in [0, 0.1] m");
+  IRONKIT_CHECK_OPTION(std::isfinite(rotation_deg) && rotation_deg >= 0 && rotation_deg <= 10,
+                       "CalibrationNoise.rotation_deg", rotation_deg, "in [0, 10] deg");
+}
+
+std::string CalibrationNoise::Text() const {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%g mm / %g deg", 1000.0 * translation_m, rotation_deg);
+  return buf;
+}
+
+Eigen::Isometry3d CalibrationError(const CalibrationNoise& noise, std::uint64_t seed) {
+  noise.Check();
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 0xCA11Bull);
+  std::normal_distribution<double> g(0.0, 1.0);
+  auto unit = [&] {
+    Eigen::Vector3d v;
+    do v = Eigen::Vector3d(g(rng), g(rng), g(rng));
+    while (v.norm() < 1e-6);
+    return Eigen::Vector3d(v.normalized());
+  };
+  Eigen::Isometry3d e = Eigen::Isometry3d::Identity();
+  e.linear() = Eigen::AngleAxisd(noise.rotation_deg * M_PI / 180.0, unit()).toRotationMatrix();
+  e.translation() = noise.translation_m * unit();
+  return e;
+}
+
+json ForceSummary(const std::vector<IroningResult>& passes, bool steady, const ControllerOptions& controller) {
   int n = 0;
   double sq = 0, abs_sum = 0, mean_sum = 0, max_abs = 0;
   for (const auto& r : passes) {
@@ -209,7 +241,7 @@ json ForceSummary(const std::vector<IroningResult>& passes, bool steady) {
   if (n == 0) return json(nullptr);
   return {{"samples", n}, {"mean_iu", mean_sum / n}, {"mean_abs_iu", abs_sum / n},
           {"rms_iu", std::sqrt(sq / n)}, {"max_abs_iu", max_abs},
-          {"mean_abs_relative", abs_sum / n / 200.0}};
+          {"mean_abs_relative", abs_sum / n / std::abs(controller.contact_threshold(2))}};
 }
 
 json ToJson(const ClosedLoopResult& r, const ClosedLoopOptions& cfg) {
@@ -257,8 +289,8 @@ json ToJson(const ClosedLoopResult& r, const ClosedLoopOptions& cfg) {
           {"true_visible_wrinkles", truth},
           {"sim_time_s", sim_time},
           {"compute_time_s", compute_time},
-          {"force_tracking_error", ForceSummary(passes, false)},
-          {"force_tracking_error_steady", ForceSummary(passes, true)},
+          {"force_tracking_error", ForceSummary(passes, false, cfg.controller)},
+          {"force_tracking_error_steady", ForceSummary(passes, true, cfg.controller)},
           {"abort_reason", r.abort_reason.empty() ? json(nullptr) : json(r.abort_reason)},
           {"abort_detail", r.abort_detail.empty() ? json(nullptr) : json(r.abort_detail)},
           {"per_look", looks},
@@ -268,6 +300,8 @@ json ToJson(const ClosedLoopResult& r, const ClosedLoopOptions& cfg) {
                        {"max_piece_length", cfg.max_piece_length},
                        {"max_board_tilt_deg", cfg.max_board_tilt_deg},
                        {"seed", cfg.seed},
+                       {"calibration_noise", {{"translation_m", cfg.calibration.translation_m},
+                                              {"rotation_deg", cfg.calibration.rotation_deg}}},
                        {"mock_control_period", cfg.mock.control_period}}},
           {"controller", ToJson(cfg.controller)},
           {"arm_model", ToJson(cfg.arm_model)}};
@@ -346,7 +380,7 @@ Table2 MakeTable2(const std::vector<ClosedLoopResult>& trials) {
     return Fixed(Mean(v), 1);
   });
   row("Steady force error mean abs (IU)", [](const ClosedLoopResult& r) {
-    const json f = ForceSummary(r.Passes(), true);
+    const json f = ForceSummary(r.Passes(), true, ControllerOptions());  // IU only: no threshold
     return f.is_null() ? std::string("-") : Fixed(f["mean_abs_iu"].get<double>(), 2);
   });
   row("Abort", [](const ClosedLoopResult& r) { return r.abort_reason.empty() ? std::string("none") : r.abort_reason; });
@@ -366,6 +400,15 @@ Table2 MakeTable2(const std::vector<ClosedLoopResult>& trials) {
       << "remains): " << false_conv << "; flat but not believed: " << missed << ".";
   t.summary = sum.str();
   md << "\n\n" << t.summary << "\n";
+  {
+    std::string noise;  // the synthetic scenes' calibration (SyntheticIroningScene::Describe)
+    for (const ClosedLoopResult& r : trials)
+      if (r.scene.contains("calibration_noise") && noise.empty()) noise = r.scene["calibration_noise"].get<std::string>();
+    md << "\nPerception in the loop gets the scan only (it estimates the up axis and the board); its robot_from_scan "
+       << (noise.empty() ? std::string("is the scene's own (a stored scan's calibration)")
+                         : "carries a calibration error of " + noise + " (a fixed error per trial, drawn from its seed)")
+       << ".\n";
+  }
   md << "\nPaper (Table II): 2 iterations in all 5 trials; 71.8, 67.8, 72.6, 75.7, 63.7 s per iteration "
         "(real robot, scan + perception + ironing; convergence as judged by the paper's perception).\n";
   fig << "trial,look,wrinkleness,true_visible_wrinkles\n";

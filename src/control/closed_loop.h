@@ -37,8 +37,25 @@
 
 namespace ironkit::control {
 
+// The robot's calibration of its camera, robot_from_scan, is never exact (issue 23 item 8):
+// the synthetic scene gives perception only the scan (up and board estimated from it) and a
+// robot_from_scan off the simulator's truth by a rigid error of exactly these magnitudes, in a
+// direction drawn once per trial from the loop's seed (the same error at every look, as a
+// calibration is). Recorded in run.json ("calibration") and stated under Table II.
+struct CalibrationNoise {
+  double translation_m = 0.002;  // m, |error translation|
+  double rotation_deg = 0.5;     // deg, error rotation angle
+  void Check() const;            // @throws Error: negative, translation > 0.1 m or rotation > 10 deg
+  std::string Text() const;      // "2 mm / 0.5 deg"
+};
+
+// The error transform (robot frame) of a calibration noise for a seed: translation of length
+// translation_m along a random unit vector, rotation of rotation_deg about a random unit axis.
+Eigen::Isometry3d CalibrationError(const CalibrationNoise& noise, std::uint64_t seed);
+
 struct ClosedLoopOptions {
   ControllerOptions controller;
+  CalibrationNoise calibration;  // of robot_from_scan, given to the synthetic scene's perception
   ArmModelOptions arm_model;
   MockArmOptions mock;  // robot_from_board and seed are set per piece
   int max_iterations = 3;                      // ironing passes at most
@@ -133,8 +150,10 @@ ClosedLoopResult RunClosedLoop(IroningScene& scene, const ClosedLoopOptions& opt
                                const std::string& label = "loop");
 
 // Statistics of f_z - f_dz over the follow phases of `passes` (steady: after settle_time);
-// null when there is no sample.
-nlohmann::json ForceSummary(const std::vector<IroningResult>& passes, bool steady);
+// null when there is no sample. mean_abs_relative is the mean absolute error over the
+// configured contact threshold's force |contact_threshold.z| (ControllerOptions).
+nlohmann::json ForceSummary(const std::vector<IroningResult>& passes, bool steady,
+                            const ControllerOptions& controller);
 // run.json of one loop.
 nlohmann::json ToJson(const ClosedLoopResult& result, const ClosedLoopOptions& options);
 

@@ -41,19 +41,27 @@ void SceneSurface::Press(const Eigen::Vector2d& centre, double yaw, const Eigen:
   synth::PressFlat(&scene_->garment, centre, yaw, half, keep);
 }
 
-SyntheticIroningScene::SyntheticIroningScene(synth::Scene scene, PerceptionOptions perception, std::uint64_t seed)
-    : scene_(std::move(scene)), perception_(std::move(perception)), seed_(seed) {}
+SyntheticIroningScene::SyntheticIroningScene(synth::Scene scene, PerceptionOptions perception, std::uint64_t seed,
+                                             CalibrationNoise noise)
+    : scene_(std::move(scene)),
+      perception_(std::move(perception)),
+      seed_(seed),
+      noise_(noise),
+      calibration_error_(CalibrationError(noise, seed)) {}
 
 Observation SyntheticIroningScene::Observe(int look) {
   synth::ScannerOptions scanner;
   scanner.seed = seed_ * 1000 + static_cast<std::uint64_t>(look);
   const synth::KinfuResult kinfu = synth::SimulateKinfu(scene_, scanner);
+  // The scan only: no simulator up axis; the robot's calibration, not the simulator's truth.
   PerceptionOptions po = perception_;
-  po.plane.up = kinfu.up_in_scan;
-  po.robot_from_scan = kinfu.robot_from_scan;
+  po.plane.estimate_up = true;
+  const Eigen::Isometry3d believed_robot_from_scan = calibration_error_ * kinfu.robot_from_scan;
+  po.robot_from_scan = believed_robot_from_scan;
   const PerceptionResult perception = RunPerception(kinfu.scan, po);
-  Observation o = FromPerception(perception, kinfu.robot_from_scan);
+  Observation o = FromPerception(perception, believed_robot_from_scan);
   o.extra["scan_vertices"] = kinfu.scan.size();
+  o.extra["up_source"] = perception.up_source;
   if (!perception.path_robot.empty()) {
     const Eigen::Isometry3d board_from_robot = scene_.robot_from_board.inverse();
     const Eigen::Vector3d a = board_from_robot * perception.path_robot.front();
@@ -71,8 +79,14 @@ json SyntheticIroningScene::Describe() const {
     w.push_back({{"start", {wr.centreline.front().x(), wr.centreline.front().y()}},
                  {"end", {wr.centreline.back().x(), wr.centreline.back().y()}},
                  {"height", wr.height}, {"width", wr.width}, {"length", wr.length}});
+  const Eigen::AngleAxisd r(calibration_error_.linear());
+  const Eigen::Vector3d t = calibration_error_.translation();
   return {{"preset", scene_.preset}, {"seed", scene_.seed}, {"index", scene_.index},
-          {"garment", synth::ToString(scene_.garment_type)}, {"wrinkles", w}};
+          {"garment", synth::ToString(scene_.garment_type)}, {"wrinkles", w},
+          {"calibration_noise", noise_.Text()},
+          {"calibration_error", {{"translation_m", {t.x(), t.y(), t.z()}},
+                                 {"rotation_deg", r.angle() * 180.0 / M_PI},
+                                 {"rotation_axis", {r.axis().x(), r.axis().y(), r.axis().z()}}}}};
 }
 
 StoredScanIroningScene::StoredScanIroningScene(Scan scan, PerceptionOptions perception, std::string name)

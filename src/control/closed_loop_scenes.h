@@ -28,9 +28,11 @@ class SceneSurface : public ContactSurface {
 
 class SyntheticIroningScene : public IroningScene {
  public:
-  // perception: up and robot_from_scan are set per look from the simulated scan. seed: the
-  // scanner seed of look k is seed * 1000 + k.
-  SyntheticIroningScene(synth::Scene scene, PerceptionOptions perception, std::uint64_t seed);
+  // perception gets the scan only: the up axis is estimated (plane.estimate_up) and its
+  // robot_from_scan is the simulator's with the calibration error CalibrationError(noise,
+  // seed), the same at every look. seed: the scanner seed of look k is seed * 1000 + k.
+  SyntheticIroningScene(synth::Scene scene, PerceptionOptions perception, std::uint64_t seed,
+                        CalibrationNoise noise = CalibrationNoise());
   Observation Observe(int look) override;
   ContactSurface* Surface() override { return &surface_; }
   Eigen::Isometry3d RobotFromBoard() const override { return scene_.robot_from_board; }
@@ -43,6 +45,8 @@ class SyntheticIroningScene : public IroningScene {
   SceneSurface surface_{&scene_};
   PerceptionOptions perception_;
   std::uint64_t seed_;
+  CalibrationNoise noise_;
+  Eigen::Isometry3d calibration_error_;  // robot frame: believed = error * true
 };
 
 class StoredScanIroningScene : public IroningScene {

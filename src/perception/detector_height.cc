@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -117,8 +118,14 @@ cv::Mat HysteresisRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const
 DetectorInfo HeightDetector() {
   DetectorInfo d;
   d.name = "height";
-  d.description = "relief above the locally flat cloth (opening of the top-view height map), "
-                  "per-wrinkle hysteresis: seed >= 5 mm, extent >= 0.4 x peak";
+  d.describe = [](const PerceptionOptions& o) {
+    char buf[256];
+    std::snprintf(buf, sizeof(buf),
+                  "relief above the locally flat cloth (opening of the top-view height map, base "
+                  "%g m), per-wrinkle hysteresis: seed >= %g mm, extent >= %g x peak",
+                  o.height.base_diameter, 1000.0 * o.height.seed_height, o.height.extent_fraction);
+    return std::string(buf);
+  };
   d.compute = [](const DetectorInput& in) {
     std::vector<float> z(in.points_board.size());
     for (std::size_t i = 0; i < z.size(); ++i) z[i] = in.points_board[i].z();

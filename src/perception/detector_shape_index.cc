@@ -1,6 +1,7 @@
 #include "perception/detector_shape_index.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
@@ -74,10 +75,16 @@ cv::Mat ShapeIndexImage(const cv::Mat& height, const cv::Mat& mask, double pixel
 DetectorInfo ShapeIndexDetector() {
   DetectorInfo d;
   d.name = "shape_index";
-  d.description =
-      "Li et al. 2016 curvature scan: Hessian of the top-view height map at sigma 1 cm, shape "
-      "index SI of its principal curvatures (ridge 0.5), pixels with curvedness >= 5 /m; "
-      "wrinkle = lower < (SI+1)/2 < upper (Li's band -0.125 <= SI < 0.625 by default)";
+  d.describe = [](const PerceptionOptions& o) {
+    char buf[320];
+    std::snprintf(buf, sizeof(buf),
+                  "Li et al. 2016 curvature scan: Hessian of the top-view height map at sigma %g cm, "
+                  "shape index SI of its principal curvatures (ridge 0.5), pixels with curvedness "
+                  ">= %g /m; wrinkle = lower < (SI+1)/2 < upper (Li's band -0.125 <= SI < 0.625 "
+                  "is the literature value)",
+                  100.0 * o.shape_index.sigma, o.shape_index.min_curvedness);
+    return std::string(buf);
+  };
   // The per-point value is the board height: projected with the z-buffer it is the height map.
   d.compute = [](const DetectorInput& in) {
     std::vector<float> z;

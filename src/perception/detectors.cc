@@ -1,5 +1,7 @@
 #include "perception/detectors.h"
 
+#include <cstdio>
+
 #include "core/check.h"
 #include "perception/detector_height.h"
 #include "perception/detector_shape_index.h"
@@ -8,6 +10,12 @@
 
 namespace ironkit {
 namespace {
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
 
 // Provenance of the bands chosen on the tuning split (issue 12 item 6).
 void SetTuned(DetectorInfo& d) {
@@ -23,7 +31,10 @@ std::vector<DetectorInfo> MakeRegistry() {
   {
     DetectorInfo d;
     d.name = "wild";
-    d.description = "WiLD (paper eq. 4): mean n_i . n_j over the WiLD radius; min-max normalised";
+    d.describe = [](const PerceptionOptions& o) {
+      return "WiLD (paper eq. 4): mean n_i . n_j over the WiLD radius " + Num(o.wild.radius) +
+             " m (normals radius " + Num(o.normals.radius) + " m); min-max normalised";
+    };
     d.compute = [](const DetectorInput& in) {
       return ComputeWild(in.points_board, in.normals.normals, in.options.wild);
     };
@@ -35,14 +46,18 @@ std::vector<DetectorInfo> MakeRegistry() {
   {
     DetectorInfo d;
     d.name = "rsd";
-    d.description = "RSD baseline: pcl::RSDEstimation r_min (radius 0.03, plane radius 0.1), "
-                    "min-max normalised; wrinkle = low normalised r_min (curved)";
+    d.describe = [](const PerceptionOptions& o) {
+      return "RSD baseline: pcl::RSDEstimation r_min (radius " + Num(o.rsd.radius) + " m, plane radius " +
+             Num(o.rsd.plane_radius) + " m, normals radius " + Num(o.normals.radius) +
+             " m), min-max normalised; wrinkle = low normalised r_min (curved)";
+    };
+    d.implementation = "pcl::RSDEstimation";
     d.compute = [](const DetectorInput& in) {
       return ComputeRsd(in.points_board, in.normals.normals, in.options.rsd).r_min;
     };
-    // The band `ironkit eval` chose on datasets/tune (threshold_sweep.csv of reports/paper10;
-    // best mean JSI there 0.6002); tests/eval_registered_thresholds_test.cc keeps it equal to
-    // the committed report's.
+    // The band `ironkit eval` chose on datasets/tune (its best mean JSI there is in
+    // reports/paper10/thresholds.json); tests/eval_registered_thresholds_test.cc keeps it
+    // equal to the committed report's.
     d.lower_threshold = 0.00;
     d.upper_threshold = 0.20;
     SetTuned(d);
@@ -51,9 +66,12 @@ std::vector<DetectorInfo> MakeRegistry() {
   {
     DetectorInfo d;
     d.name = "surface_variation";
-    d.description = "surface variation l0/(l0+l1+l2) at the normal radius (PCA curvature), min-max normalised";
+    d.describe = [](const PerceptionOptions& o) {
+      return "surface variation l0/(l0+l1+l2) at the normals radius " + Num(o.normals.radius) +
+             " m (PCA curvature), min-max normalised";
+    };
     d.compute = [](const DetectorInput& in) { return in.normals.curvature; };
-    d.lower_threshold = 0.10;  // as rsd: chosen on datasets/tune (best mean JSI there 0.4581)
+    d.lower_threshold = 0.10;  // as rsd: chosen on datasets/tune (reports/paper10/thresholds.json)
     d.upper_threshold = 0.85;
     SetTuned(d);
     all.push_back(d);
@@ -62,7 +80,7 @@ std::vector<DetectorInfo> MakeRegistry() {
   {
     DetectorInfo d = ShapeIndexDetector();  // perception/detector_shape_index.cc
     // Li et al.'s band (0.4375 / 0.8125 as (SI+1)/2) is its literature value; the band the
-    // evaluation uses is the one chosen on datasets/tune (best mean JSI there 0.8492).
+    // evaluation uses is the one chosen on datasets/tune (reports/paper10/thresholds.json).
     d.lower_threshold = 0.60;
     d.upper_threshold = 0.95;
     SetTuned(d);
@@ -88,6 +106,10 @@ std::vector<std::string> RegisteredDetectors() {
   std::vector<std::string> names;
   for (const DetectorInfo& d : Detectors()) names.push_back(d.name);
   return names;
+}
+
+std::string DescribeDetector(const DetectorInfo& detector, const PerceptionOptions& options) {
+  return detector.describe ? detector.describe(options) : detector.name;
 }
 
 std::string ThresholdsWarning(const DetectorInfo& detector, const RegionOptions& region) {

@@ -31,7 +31,9 @@ struct DetectorImageInput {
 
 struct DetectorInfo {
   std::string name;
-  std::string description;
+  // What the detector computes, with the rule's numbers taken from the options of the run
+  // (issue 23 item 7: reports and --help never print a default the run did not use).
+  std::function<std::string(const PerceptionOptions&)> describe;
   std::function<std::vector<float>(const DetectorInput&)> compute;
   // Default thresholds on the normalised image and where they come from.
   double lower_threshold = 0.4;
@@ -44,6 +46,10 @@ struct DetectorInfo {
   std::string tuned_split, tuned_date, tuned_command;
   // An untuned guess: a warning is printed whenever a run uses it (ThresholdsWarning).
   bool placeholder_thresholds = false;
+  // Whose implementation `compute` is: "ironkit" (ironkit's own kernels) or the library it
+  // calls, e.g. "pcl::RSDEstimation". The speed claim compares like with like
+  // (eval/paper_claims.h): ironkit's fast WiLD only against an "ironkit" RSD.
+  std::string implementation = "ironkit";
   // Optional: returns the CV_8U 0/255 wrinkle region (before the minimum-area filter) and
   // optionally the image to show as "normalized". Null = the common threshold stage.
   std::function<cv::Mat(const DetectorImageInput&, cv::Mat* shown)> region;
@@ -66,6 +72,9 @@ inline constexpr const char* kCommandLineDefaultDetector = "height";
 const std::vector<DetectorInfo>& Detectors();
 const DetectorInfo* FindDetector(const std::string& name);  // nullptr if unknown
 std::vector<std::string> RegisteredDetectors();
+
+// The detector's rule text for the options a run used (DetectorInfo::describe).
+std::string DescribeDetector(const DetectorInfo& detector, const PerceptionOptions& options);
 
 // A warning when `region` uses the detector's untuned placeholder band; "" otherwise.
 std::string ThresholdsWarning(const DetectorInfo& detector, const RegionOptions& region);

@@ -90,7 +90,9 @@ void AddCommonRecipe(const DatasetOptions& options, std::size_t count, nlohmann:
   if (options.voxel > 0) cmd += " --voxel " + std::to_string(options.voxel);
   if (options.up_axis != "plan") cmd += " --up-axis " + options.up_axis;
   if (options.color != "plan") cmd += " --color " + options.color;
+  if (!options.role.empty()) cmd += " --role " + options.role;
   (*j)["command"] = cmd;
+  (*j)["role"] = options.ResolvedRole();
   if (options.up_axis != "plan") (*j)["up_axis_mode"] = options.up_axis;
   if (options.color != "plan") (*j)["color_mode"] = options.color;
 }
@@ -98,8 +100,15 @@ void AddCommonRecipe(const DatasetOptions& options, std::size_t count, nlohmann:
 const char* kSurfaceCodes = "surface: 0 none, 1 floor, 2 board, 3 leg, 4 garment, 5 wall, 6 furniture, 7 object on the board";
 }  // namespace
 
+std::string DatasetOptions::ResolvedRole() const {
+  if (!role.empty()) return role;
+  return preset == "tune" ? "tuning" : "development";
+}
+
 void DatasetOptions::Check() const {
   SceneOptions{preset, seed, 0}.Check();
+  IRONKIT_CHECK(role.empty() || role == "development" || role == "tuning" || role == "held-out",
+                "DatasetOptions.role = '", role, "' is invalid: must be development, tuning or held-out");
   IRONKIT_CHECK_OPTION(count >= 0 && count <= 10000, "DatasetOptions.count", count, "in [0, 10000]");
   IRONKIT_CHECK_OPTION(first >= 0, "DatasetOptions.first", first, ">= 0");
   IRONKIT_CHECK_OPTION(points == 0 || (points >= 1000 && points <= 100000000), "DatasetOptions.points",

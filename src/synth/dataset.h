@@ -24,6 +24,11 @@ struct DatasetOptions {
   // presets record the up axis and colour), "record" / "omit" and "yes" / "no" force them.
   std::string up_axis = "plan";  // up axis + frames in dataset.json: plan, record, omit
   std::string color = "plan";    // colour in the files: plan, yes, no
+  // dataset.json "role" (eval/dataset.h): "development", "tuning" or "held-out"; "" = from the
+  // preset ("tuning" for the tune preset, else "development"). A held-out set is made once with
+  // an explicit --role held-out and a seed that is recorded and never used for choices.
+  std::string role;
+  std::string ResolvedRole() const;
   void Check() const;
   int ResolvedCount() const;
   ScannerOptions Scanner() const;  // the preset's scanner options with voxel/threads applied
