@@ -389,7 +389,7 @@ bool FinishReport(const std::string& out, const eval::DatasetEval& result, eval:
   // the report is written with partial means and every gate fails.
   const std::vector<std::string> missing = eval::MissingScores(result);
   *incomplete = !missing.empty();
-  for (const std::string& m : missing) std::fprintf(stderr, "ironkit eval: %snot scored: %s\n", gate_prefix.c_str(), m.c_str());
+  for (const std::string& m : missing) std::fprintf(stderr, "ironkit eval: %s%s\n", gate_prefix.c_str(), m.c_str());
   if (result.interrupted) {
     if (!gates.empty()) inputs.gates.push_back("gates not evaluated: the run was interrupted");
   } else if (!missing.empty()) {
@@ -993,7 +993,7 @@ int RunEval(int argc, char** argv) {
     }
     // The tuning split is complete or the run fails too (issue 23 item 3).
     const std::vector<std::string> tune_missing = eval::MissingScores(tuned);
-    for (const std::string& m : tune_missing) std::fprintf(stderr, "ironkit eval: tuning split: not scored: %s\n", m.c_str());
+    for (const std::string& m : tune_missing) std::fprintf(stderr, "ironkit eval: tuning split: %s\n", m.c_str());
     if (!tune_missing.empty() && !allow_missing) return 1;
     ChooseFromSweeps(tuned.scans, descriptors, tune_options.sweep_grid, tune, outdir, &th);
   }
