@@ -22,6 +22,9 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc ximgproc)
 # compare against OpenCV's thinning link opencv_ximgproc themselves.
 set(OpenCV_LIBS opencv_core opencv_imgproc)
 find_package(OpenImageIO REQUIRED)
+# PNG and TIFF on the common path without OpenImageIO's module (src/io/image_write_light.h).
+find_package(PNG REQUIRED)
+find_package(TIFF REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(orocos_kdl REQUIRED)

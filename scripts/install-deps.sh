@@ -7,6 +7,7 @@ PACKAGES=(
   libpcl-dev libvtk9-dev libeigen3-dev libflann-dev
   libopencv-dev libopencv-contrib-dev
   libopenimageio-dev openimageio-tools
+  libpng-dev libtiff-dev   # PNG/TIFF writing without OpenImageIO's module (src/io/image_write_light.h)
   libosmesa6-dev libglew-dev
   liborocos-kdl-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -19,7 +19,8 @@ function(ironkit_module_tests module)
 endfunction()
 
 ironkit_module_tests(core ironkit_core)
-ironkit_module_tests(io ironkit_io)
+# OpenImageIO: the image-writer test compares our PNG/TIFF files with OpenImageIO's.
+ironkit_module_tests(io ironkit_io OpenImageIO::OpenImageIO)
 ironkit_module_tests(perception ironkit_perception ironkit_io opencv_ximgproc)
 ironkit_module_tests(cli ironkit_io nlohmann_json::nlohmann_json)
 if(TARGET ironkit_synth)

@@ -154,7 +154,8 @@ TEST_F(Cli, PerceiveManyScansInOneProcess) {
 }
 
 // Issue 15: commands that write no image and render nothing never map OpenImageIO, VTK or
-// OSMesa (opened from build/modules on first use); writing the images does map them.
+// OSMesa (opened from build/modules on first use). Issue 25: perceive's images (PNG, float
+// TIFF) are written by libpng/libtiff, so they map none of them either.
 // LD_DEBUG=files makes the dynamic loader name every library it maps, dlopen()ed ones too.
 TEST_F(Cli, LeanCommandsMapNoImageOrRenderLibrary) {
   WriteRidgeScan(Path("ridge.ply"));
@@ -171,10 +172,8 @@ TEST_F(Cli, LeanCommandsMapNoImageOrRenderLibrary) {
   EXPECT_EQ(mapped("perceive --help"), none);
   EXPECT_EQ(mapped("perceive " + Path("ridge.ply") + " -o " + Path("lean") + " --no-images -q"), none);
   EXPECT_EQ(mapped("descriptor " + Path("ridge.ply") + " --out " + Path("d.f32")), none);
-  const std::vector<std::string> images = mapped("perceive " + Path("ridge.ply") + " -o " + Path("full") + " -q");
-  EXPECT_NE(std::find(images.begin(), images.end(), "libOpenImageIO"), images.end());
-  EXPECT_NE(std::find(images.begin(), images.end(), "ironkit_image_module"), images.end());
-  EXPECT_EQ(std::find(images.begin(), images.end(), "libvtk"), images.end());
+  EXPECT_EQ(mapped("perceive " + Path("ridge.ply") + " -o " + Path("full") + " -q"), none);
+  EXPECT_TRUE(fs::exists(Path("full/mask.png")));
 }
 
 // --preset paper (perceive) and --perception-preset paper (iron) share one helper: the preset

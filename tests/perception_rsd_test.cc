@@ -1,6 +1,8 @@
-// RSD through PCL: radii on a cylinder and a plane, undefined points, options.
+// RSD: radii on a cylinder and a plane, undefined points, options; ironkit's kernel against
+// pcl::RSDEstimation on the same normals.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/check.h"
@@ -79,6 +81,63 @@ TEST(ComputeRsd, UndefinedWhereNoNormalOrNoNeighbour) {
   EXPECT_TRUE(std::isnan(rsd.r_max.back()));
   EXPECT_FALSE(std::isnan(rsd.r_min[8]));
   EXPECT_THROW(ComputeRsd(points, std::vector<Vec3f>(3), o), Error);
+}
+
+// ironkit's RSD against pcl::RSDEstimation on the same normals: NaN at the same points, radii
+// equal to float rounding (the bins and the angles' extremes are decided exactly as PCL).
+void ExpectFastEqualsPcl(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
+                         const RsdOptions& options, double tolerance) {
+  const RsdResult fast = ComputeRsdFast(points, normals, options);
+  const RsdResult pcl = ComputeRsdPcl(points, normals, options);
+  ASSERT_EQ(fast.r_min.size(), points.size());
+  std::size_t defined = 0;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    ASSERT_EQ(std::isnan(fast.r_min[i]), std::isnan(pcl.r_min[i])) << "point " << i;
+    ASSERT_EQ(std::isnan(fast.r_max[i]), std::isnan(pcl.r_max[i])) << "point " << i;
+    if (std::isnan(pcl.r_min[i])) continue;
+    ++defined;
+    worst = std::max({worst, std::abs(double(fast.r_min[i]) - pcl.r_min[i]),
+                      std::abs(double(fast.r_max[i]) - pcl.r_max[i])});
+  }
+  EXPECT_GT(defined, points.size() / 2);
+  EXPECT_LE(worst, tolerance);
+}
+
+TEST(ComputeRsdFast, EqualsPclOnACurvedNoisySurface) {
+  const auto points = testing::RandomSurface(6000, 7);
+  const NormalsResult normals = EstimateNormals(points, NormalOptions());
+  RsdOptions o;
+  o.threads = 2;
+  ExpectFastEqualsPcl(points, normals.normals, o, 1e-6);
+  o.subdivisions = 7;  // another bin count, and clamping at a smaller plane radius
+  o.plane_radius = 0.05;
+  ExpectFastEqualsPcl(points, normals.normals, o, 1e-6);
+}
+
+TEST(ComputeRsdFast, EqualsPclOnSparsePointsWithUndefinedNormals) {
+  const auto points = testing::SparseSurface(3000, 3);
+  NormalsResult normals = EstimateNormals(points, NormalOptions());
+  RsdOptions o;
+  ExpectFastEqualsPcl(points, normals.normals, o, 1e-6);
+}
+
+TEST(ComputeRsdFast, IsTheDefaultAndAgreesOnTheCylinder) {
+  EXPECT_EQ(RsdOptions().implementation, RsdOptions::Implementation::kFast);
+  const auto points = testing::Cylinder(0.04, 0.12, 0.002, 1.5);
+  const NormalsResult normals = EstimateNormals(points, NormalOptions());
+  ExpectFastEqualsPcl(points, normals.normals, RsdOptions(), 1e-6);
+  for (SimdLevel level : AvailableSimdLevels()) {
+    RsdOptions o;
+    o.simd = level;
+    o.cells_per_radius = 3;
+    const RsdResult a = ComputeRsd(points, normals.normals, o);
+    const RsdResult b = ComputeRsdPcl(points, normals.normals, o);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (std::isnan(b.r_min[i])) continue;
+      ASSERT_NEAR(a.r_min[i], b.r_min[i], 1e-6) << SimdName(level) << " point " << i;
+    }
+  }
 }
 
 }  // namespace

@@ -108,6 +108,8 @@ int RunBench(int argc, char** argv) {
       "ironkit bench"};
   std::string scan_path, viewpoint_text = "0,0,1000", simd = "auto";
   std::size_t dense = 0;
+  double density = 1e6 / 0.47;  // points per m^2 of the sheet's footprint
+  std::string save_path;
   int threads = 0, min_neighbors = 20, repeat = 1;
   bool reference = false, rsd = false, json = false, progress = false;
   NormalOptions normal_options;
@@ -117,10 +119,15 @@ int RunBench(int argc, char** argv) {
   // was a bare std::bad_alloc); 1e7 is ten times the dense scene.
   app.add_option("--dense", dense, "no SCAN: generate a wavy sheet of this many points (at most 1e7)")
       ->check(CLI::Range(std::size_t{0}, std::size_t{10000000}));
+  app.add_option("--density", density,
+                 "with --dense: sheet points per m^2 of footprint (default 2.13e6, the dense scene; "
+                 "2.2e5 is KinectFusion-like: ~620 neighbours in 3 cm)")
+      ->check(CLI::Range(1e3, 1e8));
+  app.add_option("--save", save_path, "write the points benchmarked to this PLY (e.g. for other libraries)");
   app.add_option("--threads", threads, "worker threads for every stage (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--reference", reference, "also run the PCL way and compare (slow: minutes on 1M points)");
-  app.add_flag("--rsd", rsd, "also time PCL RSD (radius 0.03, plane radius 0.1, 5 bins) on the fast normals");
+  app.add_flag("--rsd", rsd, "also time RSD (radius 0.03, plane radius 0.1, 5 bins) on the fast normals: ironkit's and pcl::RSDEstimation's, compared");
   app.add_flag("--json", json, "print one JSON object instead of text");
   app.add_flag("--progress", progress, "force progress lines on stderr even when not a terminal");
   app.add_option("--normal-radius", normal_options.radius, "m, normal estimation radius (paper: 0.02)");
@@ -166,9 +173,14 @@ int RunBench(int argc, char** argv) {
   } else {
     WavySheetOptions sheet;
     sheet.points = dense;
-    sheet.area_m2 = 0.47 * static_cast<double>(dense) / 1e6;
+    sheet.area_m2 = static_cast<double>(dense) / density;
     points = MakeWavySheet(sheet);
     out["scan"] = "dense wavy sheet (generated)";
+  }
+  if (!save_path.empty()) {
+    PlyMesh mesh;
+    mesh.points = points;
+    WritePly(save_path, mesh);
   }
   out["points"] = points.size();
   out["threads"] = ResolveThreads(threads);
@@ -203,19 +215,44 @@ int RunBench(int argc, char** argv) {
   out["fast"] = {{"normals_s", normals_s}, {"wild_s", wild_s}, {"total_s", normals_s + wild_s},
                  {"runs", repeat}};
   out["mean_wild_neighbors"] = mean_k;
+  double mean_normal_k = 0;
+  for (int k : normals.neighbors) mean_normal_k += k;
+  out["mean_normal_neighbors"] = points.empty() ? 0.0 : mean_normal_k / static_cast<double>(points.size());
+  out["normal_radius"] = normal_options.radius;
+  out["wild_radius"] = wild_options.radius;
   out["wild_defined"] = defined;
   out["peak_memory_fast_mib"] = PeakMemoryMiB();
 
   if (rsd) {
+    // ironkit's RSD (fastest of --repeat runs) against pcl::RSDEstimation (once), on the same
+    // fast normals, the same radii and bins.
     RsdOptions rsd_options;
     rsd_options.threads = threads;
+    rsd_options.simd = normal_options.simd;
+    RsdResult fast_radii;
+    double rsd_fast_s = 1e300;
+    for (int run = 0; run < repeat; ++run) {
+      timer.Reset();
+      fast_radii = ComputeRsdFast(points, normals.normals, rsd_options);
+      rsd_fast_s = std::min(rsd_fast_s, timer.Seconds());
+      log::Progress("[bench] RSD (fast) " + std::to_string(timer.Seconds()) + " s");
+    }
     timer.Reset();
-    const RsdResult radii = ComputeRsd(points, normals.normals, rsd_options);
-    out["rsd_pcl_s"] = timer.Seconds();
+    const RsdResult pcl_radii = ComputeRsdPcl(points, normals.normals, rsd_options);
+    const double rsd_pcl_s = timer.Seconds();
+    log::Progress("[bench] RSD (PCL) " + std::to_string(rsd_pcl_s) + " s");
     std::size_t rsd_defined = 0;
-    for (float r : radii.r_min) rsd_defined += std::isnan(r) ? 0 : 1;
+    for (float r : fast_radii.r_min) rsd_defined += std::isnan(r) ? 0 : 1;
+    const auto abs_diff = [](float a, float b) { return std::abs(double(a) - double(b)); };
+    const auto all = [](std::size_t) { return true; };
+    const DiffStats r_min_diff = Compare(fast_radii.r_min, pcl_radii.r_min, abs_diff, all);
+    const DiffStats r_max_diff = Compare(fast_radii.r_max, pcl_radii.r_max, abs_diff, all);
+    out["rsd_fast_s"] = rsd_fast_s;
+    out["rsd_pcl_s"] = rsd_pcl_s;
+    out["rsd_ratio"] = rsd_pcl_s / rsd_fast_s;
+    out["rsd_diff_p999"] = r_min_diff.p999;
+    out["rsd_diff"] = {{"r_min", r_min_diff.Json()}, {"r_max", r_max_diff.Json()}};
     out["rsd_defined"] = rsd_defined;
-    log::Progress("[bench] RSD (PCL) " + std::to_string(out["rsd_pcl_s"].get<double>()) + " s");
   }
 
   if (reference) {
@@ -282,7 +319,18 @@ int RunBench(int argc, char** argv) {
                   d["nan_mismatch"].get<std::size_t>(), d["compared"].get<std::size_t>());
     }
   }
-  if (rsd) std::printf("  RSD (PCL, %d threads): %.3f s\n", ResolveThreads(threads), out["rsd_pcl_s"].get<double>());
+  if (rsd) {
+    std::printf("  RSD:      fast %8.3f s   PCL %8.3f s   ratio %.1fx\n",
+                out["rsd_fast_s"].get<double>(), out["rsd_pcl_s"].get<double>(),
+                out["rsd_ratio"].get<double>());
+    for (const char* key : {"r_min", "r_max"}) {
+      const auto& d = out["rsd_diff"][key];
+      std::printf("  |diff| RSD %-12s max %.3g (vertex %zu)  p99.9 %.3g  >1e-4: %zu  NaN mismatch: %zu  (%zu compared)\n",
+                  key, d["max"].get<double>(), d["max_at_vertex"].get<std::size_t>(),
+                  d["p99_9"].get<double>(), d["over_1e-4"].get<std::size_t>(),
+                  d["nan_mismatch"].get<std::size_t>(), d["compared"].get<std::size_t>());
+    }
+  }
   std::printf("  peak memory (VmHWM): %.0f MiB after the fast path, %.0f MiB at the end\n",
               out["peak_memory_fast_mib"].get<double>(), out["peak_memory_mib"].get<double>());
   return 0;

@@ -5,7 +5,8 @@ set(IO_IMAGE_MODULE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/image_io.cc ${CMAKE_CURR
 list(REMOVE_ITEM IO_SOURCES ${IO_IMAGE_MODULE_SOURCES})
 add_library(ironkit_io ${IO_SOURCES})
 set_target_properties(ironkit_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(ironkit_io PUBLIC ironkit_core ${OpenCV_LIBS} PRIVATE ironkit_warnings nlohmann_json::nlohmann_json)
+target_link_libraries(ironkit_io PUBLIC ironkit_core ${OpenCV_LIBS} PRIVATE ironkit_warnings nlohmann_json::nlohmann_json
+  PNG::PNG TIFF::TIFF)
 target_include_directories(ironkit_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 ironkit_add_module(ironkit_image_module ${IO_IMAGE_MODULE_SOURCES})

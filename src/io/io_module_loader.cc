@@ -2,6 +2,7 @@
 // (io_modules.h), opened on first use.
 #include "core/check.h"
 #include "io/image_io.h"
+#include "io/image_write_light.h"
 #include "io/io_modules.h"
 
 namespace ironkit {
@@ -40,6 +41,8 @@ const Api& ModuleFor(const std::string& path, const Api& (*load)()) {
 }  // namespace
 
 void WriteImage(const std::string& path, const cv::Mat& image) {
+  // PNG and TIFF without loading OpenImageIO (image_write_light.h); the rest through it.
+  if (LightWriterHandles(path, image)) return WriteImageLight(path, image);
   ModuleFor(path, &ImageModule).write_image(path, image);
 }
 

@@ -2,7 +2,8 @@ file(GLOB PERCEPTION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 # The ball kernels are compiled once per instruction set (simd_lanes.h), each in its own
 # namespace; simd_dispatch.cc picks one at run time.
 set(BALL_KERNEL_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/normals_fast.cc
-                        ${CMAKE_CURRENT_SOURCE_DIR}/wild_fast.cc)
+                        ${CMAKE_CURRENT_SOURCE_DIR}/wild_fast.cc
+                        ${CMAKE_CURRENT_SOURCE_DIR}/rsd_fast.cc)
 list(REMOVE_ITEM PERCEPTION_SOURCES ${BALL_KERNEL_SOURCES})
 add_library(ironkit_perception ${PERCEPTION_SOURCES})
 set_target_properties(ironkit_perception PROPERTIES POSITION_INDEPENDENT_CODE ON)

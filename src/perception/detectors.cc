@@ -35,7 +35,8 @@ std::vector<DetectorInfo> MakeRegistry() {
   {
     DetectorInfo d;
     d.name = "rsd";
-    d.description = "RSD baseline: pcl::RSDEstimation r_min (radius 0.03, plane radius 0.1), "
+    d.description = "RSD baseline: r_min as pcl::RSDEstimation (radius 0.03, plane radius 0.1; "
+                    "ironkit's exact kernel, rsd.implementation = pcl for PCL's), "
                     "min-max normalised; wrinkle = low normalised r_min (curved)";
     d.compute = [](const DetectorInput& in) {
       return ComputeRsd(in.points_board, in.normals.normals, in.options.rsd).r_min;

@@ -25,6 +25,8 @@ NLOHMANN_JSON_SERIALIZE_ENUM(ProjectionOptions::Aggregate, {{ProjectionOptions::
                                                             {ProjectionOptions::Aggregate::kMean, "mean"}})
 NLOHMANN_JSON_SERIALIZE_ENUM(RegionOptions::Normalization, {{RegionOptions::Normalization::kMinMax, "minmax"},
                                                             {RegionOptions::Normalization::kNone, "none"}})
+NLOHMANN_JSON_SERIALIZE_ENUM(RsdOptions::Implementation, {{RsdOptions::Implementation::kFast, "fast"},
+                                                          {RsdOptions::Implementation::kPcl, "pcl"}})
 
 namespace {
 
@@ -85,6 +87,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("rsd.radius", o.rsd.radius);
   f("rsd.plane_radius", o.rsd.plane_radius);
   f("rsd.subdivisions", o.rsd.subdivisions);
+  f("rsd.implementation", o.rsd.implementation);
   f("height.base_diameter", o.height.base_diameter);
   f("height.base_smoothing", o.height.base_smoothing);
   f("height.relief_smoothing", o.height.relief_smoothing);

@@ -1,6 +1,6 @@
-// RSD through pcl::RSDEstimation, as the authors' code (radius 0.03, plane radius 0.1,
-// 5 subdivisions), run on index chunks in parallel (PCL's RSD is single-threaded) over
-// one shared kd-tree.
+// RSD options, the dispatch, and the PCL way: pcl::RSDEstimation as the authors' code
+// (radius 0.03, plane radius 0.1, 5 subdivisions), run on index chunks in parallel (PCL's
+// RSD is single-threaded) over one shared kd-tree. The fast kernel is rsd_fast.cc.
 #include "perception/rsd.h"
 
 #include <pcl/features/rsd.h>
@@ -24,24 +24,77 @@ void RsdOptions::Check() const {
   IRONKIT_CHECK_OPTION(subdivisions >= 1 && subdivisions <= 1000, "RsdOptions.subdivisions",
                        subdivisions, "in [1, 1000]");
   IRONKIT_CHECK_OPTION(threads >= 0, "RsdOptions.threads", threads, ">= 0 (0 = all cores)");
+  IRONKIT_CHECK_OPTION(cells_per_radius >= 0, "RsdOptions.cells_per_radius", cells_per_radius,
+                       ">= 0 (0 = automatic)");
 }
 
-RsdResult ComputeRsd(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
-                     const RsdOptions& options) {
+namespace {
+
+// Checks the inputs; the points with a finite normal and position (the authors passed NaN-filtered
+// normals with the unfiltered cloud, which PCL rejects: here they are neither queries nor
+// neighbours); a result of NaN.
+std::vector<std::uint32_t> Prepare(const std::vector<Vec3f>& points,
+                                   const std::vector<Vec3f>& normals, const RsdOptions& options,
+                                   RsdResult* result) {
   options.Check();
   IRONKIT_CHECK(points.size() == normals.size(), "ComputeRsd: ", points.size(), " points but ",
                 normals.size(), " normals (must be one per point)");
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-  RsdResult result;
-  result.r_min.assign(points.size(), kNaN);
-  result.r_max.assign(points.size(), kNaN);
-  // Points without a normal take no part (the authors passed NaN-filtered normals with the
-  // unfiltered cloud, which PCL rejects): they are neither queries nor neighbours.
+  result->r_min.assign(points.size(), kNaN);
+  result->r_max.assign(points.size(), kNaN);
   std::vector<std::uint32_t> kept;
   kept.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (normals[i].allFinite()) kept.push_back(static_cast<std::uint32_t>(i));
+    if (normals[i].allFinite() && points[i].allFinite()) kept.push_back(static_cast<std::uint32_t>(i));
   }
+  return kept;
+}
+
+}  // namespace
+
+RsdResult ComputeRsd(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
+                     const RsdOptions& options) {
+  return options.implementation == RsdOptions::Implementation::kPcl
+             ? ComputeRsdPcl(points, normals, options)
+             : ComputeRsdFast(points, normals, options);
+}
+
+RsdResult ComputeRsdFast(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
+                         const RsdOptions& options) {
+  RsdResult result;
+  const std::vector<std::uint32_t> kept = Prepare(points, normals, options, &result);
+  if (kept.empty()) return result;
+  if (!sse2::RsdFastSupports(options.subdivisions)) return ComputeRsdPcl(points, normals, options);
+  std::vector<Vec3f> kept_points(kept.size()), kept_normals(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    kept_points[k] = points[kept[k]];
+    kept_normals[k] = normals[kept[k]];
+  }
+  std::vector<float> r_min, r_max;
+  const SimdLevel level = ResolveSimd(options.simd);
+#if defined(IRONKIT_HAVE_AVX2_KERNELS)
+  if (level == SimdLevel::kAvx512) {
+    avx512::ComputeRsdFastKept(kept_points, kept_normals, options, &r_min, &r_max);
+  } else if (level == SimdLevel::kAvx2) {
+    avx2::ComputeRsdFastKept(kept_points, kept_normals, options, &r_min, &r_max);
+  } else {
+    sse2::ComputeRsdFastKept(kept_points, kept_normals, options, &r_min, &r_max);
+  }
+#else
+  (void)level;
+  sse2::ComputeRsdFastKept(kept_points, kept_normals, options, &r_min, &r_max);
+#endif
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    result.r_min[kept[k]] = r_min[k];
+    result.r_max[kept[k]] = r_max[k];
+  }
+  return result;
+}
+
+RsdResult ComputeRsdPcl(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
+                        const RsdOptions& options) {
+  RsdResult result;
+  const std::vector<std::uint32_t> kept = Prepare(points, normals, options, &result);
   if (kept.empty()) return result;
   const auto cloud = ToPclXyz(points, kept);
   pcl::PointCloud<pcl::Normal>::Ptr cloud_normals(new pcl::PointCloud<pcl::Normal>);

@@ -1,4 +1,4 @@
-// Which compiled variant of the ball kernels (normals, WiLD) runs: the same exact
+// Which compiled variant of the ball kernels (normals, WiLD, RSD) runs: the same exact
 // neighbourhoods and float tests in every variant; only the lane count and so the order of
 // the float partial sums differ (values agree to ~1e-6, see the agreement tests).
 #pragma once
@@ -30,6 +30,7 @@ std::vector<SimdLevel> AvailableSimdLevels();
 struct NormalOptions;
 struct NormalsResult;
 struct WildOptions;
+struct RsdOptions;
 
 // The per-variant entry points (normals_fast.cc, wild_fast.cc compiled once per level);
 // callers use EstimateNormals / ComputeWild, which dispatch on the options' simd field.
@@ -41,6 +42,11 @@ struct WildOptions;
                                      const std::vector<Vec3f>& normals,                      \
                                      const WildOptions& options,                             \
                                      std::vector<int>* neighbor_counts);                     \
+  /* RSD of points that all have finite normals (rsd_fast.cc; ComputeRsd filters). */       \
+  void ComputeRsdFastKept(const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,\
+                          const RsdOptions& options, std::vector<float>* r_min,              \
+                          std::vector<float>* r_max);                                        \
+  bool RsdFastSupports(int subdivisions);                                                    \
   }
 IRONKIT_DECLARE_BALL_KERNELS(sse2)
 IRONKIT_DECLARE_BALL_KERNELS(avx2)
