@@ -32,6 +32,8 @@
 #include <vtkSmartPointer.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkPointData.h>
+#include <vtkRenderer.h>
+#include <vtkRendererCollection.h>
 #include <vtkWindowToImageFilter.h>
 
 #include <opencv2/imgproc.hpp>
@@ -73,10 +75,14 @@ std::mutex& RenderMutex() {
   static std::mutex mutex;
   return mutex;
 }
-}  // namespace
 
-struct OffscreenWindow::Impl {
-  std::unique_lock<std::mutex> lock{RenderMutex()};
+// One OSMesa context and VTK window per process, kept between figures of the same size
+// (issue 25): a new context recompiled every shader on llvmpipe, which was most of the time
+// of a small figure; `eval --figures` draws six per scan and detector. Each figure's
+// renderers are removed when its OffscreenWindow ends, so figures do not see each other.
+// The session is never destroyed (freed with the process): VTK's own statics may already be
+// gone when a static destructor would run.
+struct Session {
   OSMesaContext context = nullptr;
   std::vector<unsigned char> buffer;  // RGBA, the context's default framebuffer
   int width = 0;
@@ -99,58 +105,79 @@ struct OffscreenWindow::Impl {
   void OnIsDirect(vtkObject*, unsigned long, void* call_data) {
     *static_cast<int*>(call_data) = 1;
   }
+
+  Session(int w, int h) : width(w), height(h) {
+    buffer.assign(static_cast<std::size_t>(width) * height * 4, 0);
+    const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA,
+                              OSMESA_DEPTH_BITS, 24,
+                              OSMESA_STENCIL_BITS, 8,
+                              OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                              OSMESA_CONTEXT_MAJOR_VERSION, 3,
+                              OSMESA_CONTEXT_MINOR_VERSION, 2,
+                              0};
+    context = OSMesaCreateContextAttribs(attributes, nullptr);
+    IRONKIT_CHECK(context != nullptr,
+                  "render: OSMesa could not create an OpenGL 3.2 core-profile context");
+    MakeCurrent();
+    window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+    window->AddObserver(vtkCommand::WindowMakeCurrentEvent, this, &Session::OnMakeCurrent);
+    window->AddObserver(vtkCommand::WindowIsCurrentEvent, this, &Session::OnIsCurrent);
+    window->AddObserver(vtkCommand::WindowSupportsOpenGLEvent, this, &Session::OnSupportsOpenGL);
+    window->AddObserver(vtkCommand::WindowIsDirectEvent, this, &Session::OnIsDirect);
+    window->SetSize(width, height);
+    window->SetOffScreenRendering(1);
+    window->SetMultiSamples(0);  // deterministic pixels; llvmpipe MSAA costs time
+    window->SetReadyForRendering(true);
+    window->SetIsCurrent(true);
+    window->SetMapped(1);
+  }
+  ~Session() {
+    if (window) {
+      // VTK frees its GL objects on Finalize: the context must still be current then.
+      if (OSMesaGetCurrentContext() != context) MakeCurrent();
+      window->Finalize();
+      window->RemoveAllObservers();
+      window = nullptr;
+    }
+    if (context) OSMesaDestroyContext(context);
+  }
+};
+
+Session*& CachedSession() {
+  static Session* session = nullptr;
+  return session;
+}
+
+}  // namespace
+
+struct OffscreenWindow::Impl {
+  std::unique_lock<std::mutex> lock{RenderMutex()};
+  Session* session = nullptr;
 };
 
 OffscreenWindow::OffscreenWindow(int width, int height) : impl_(std::make_unique<Impl>()) {
   IRONKIT_CHECK(width > 0 && height > 0 && width <= 16384 && height <= 16384,
                 "render: image size ", width, "x", height, " is invalid: must be in 1..16384");
-  Impl& s = *impl_;
-  s.width = width;
-  s.height = height;
-  s.buffer.assign(static_cast<std::size_t>(width) * height * 4, 0);
-  const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA,
-                            OSMESA_DEPTH_BITS, 24,
-                            OSMESA_STENCIL_BITS, 8,
-                            OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                            OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                            OSMESA_CONTEXT_MINOR_VERSION, 2,
-                            0};
-  s.context = OSMesaCreateContextAttribs(attributes, nullptr);
-  IRONKIT_CHECK(s.context != nullptr,
-                "render: OSMesa could not create an OpenGL 3.2 core-profile context");
-  s.MakeCurrent();
-
-  s.window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
-  s.window->AddObserver(vtkCommand::WindowMakeCurrentEvent, &s, &Impl::OnMakeCurrent);
-  s.window->AddObserver(vtkCommand::WindowIsCurrentEvent, &s, &Impl::OnIsCurrent);
-  s.window->AddObserver(vtkCommand::WindowSupportsOpenGLEvent, &s, &Impl::OnSupportsOpenGL);
-  s.window->AddObserver(vtkCommand::WindowIsDirectEvent, &s, &Impl::OnIsDirect);
-  s.window->SetSize(width, height);
-  s.window->SetOffScreenRendering(1);
-  s.window->SetMultiSamples(0);  // deterministic pixels; llvmpipe MSAA costs time
-  s.window->SetReadyForRendering(true);
-  s.window->SetIsCurrent(true);
-  s.window->SetMapped(1);
+  Session*& cached = CachedSession();
+  if (cached && (cached->width != width || cached->height != height)) {
+    delete cached;
+    cached = nullptr;
+  }
+  if (!cached) cached = new Session(width, height);
+  impl_->session = cached;
+  cached->MakeCurrent();
 }
 
 OffscreenWindow::~OffscreenWindow() {
-  Impl& s = *impl_;
-  if (s.window) {
-    // VTK frees its GL objects on Finalize: the context must still be current then.
-    if (OSMesaGetCurrentContext() != s.context) OSMesaMakeCurrent(s.context, s.buffer.data(),
-                                                                  GL_UNSIGNED_BYTE, s.width,
-                                                                  s.height);
-    s.window->Finalize();
-    s.window->RemoveAllObservers();
-    s.window = nullptr;
-  }
-  if (s.context) OSMesaDestroyContext(s.context);
+  // The figure's renderers go; the context, window and compiled shaders stay for the next.
+  vtkRenderWindow* window = impl_->session->window;
+  while (vtkRenderer* r = window->GetRenderers()->GetFirstRenderer()) window->RemoveRenderer(r);
 }
 
-vtkRenderWindow* OffscreenWindow::window() const { return impl_->window; }
+vtkRenderWindow* OffscreenWindow::window() const { return impl_->session->window; }
 
 cv::Mat OffscreenWindow::Capture() {
-  Impl& s = *impl_;
+  Session& s = *impl_->session;
   vtkNew<vtkWindowToImageFilter> grab;
   grab->SetInput(s.window);
   grab->SetInputBufferTypeToRGB();

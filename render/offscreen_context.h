@@ -12,9 +12,11 @@ namespace ironkit::render_internal {
 
 class OffscreenWindow {
  public:
-  // Creates an OSMesa core-profile context and a vtkGenericOpenGLRenderWindow of this size
-  // bound to it. Only one OffscreenWindow exists at a time per process (a mutex is held for
-  // its lifetime): VTK rendering is not thread-safe.
+  // An OSMesa core-profile context and a vtkGenericOpenGLRenderWindow of this size bound to
+  // it, kept for the next window of the same size (shaders compiled once per process); the
+  // renderers added to window() are removed when this object ends. Only one OffscreenWindow
+  // exists at a time per process (a mutex is held for its lifetime): VTK rendering is not
+  // thread-safe.
   // @throws Error when OSMesa cannot create or bind the context.
   OffscreenWindow(int width, int height);
   ~OffscreenWindow();

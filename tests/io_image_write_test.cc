@@ -81,7 +81,7 @@ TEST(WriteImageLight, SamePixelsAndTypesAsOpenImageIo) {
     const char* ext;
     int type;
   };
-  const Case cases[] = {{".png", CV_8UC1},  {".png", CV_8UC3},   {".png", CV_8UC4},
+  const Case cases[] = {{".png", CV_8UC1},  {".png", CV_8UC3},
                         {".png", CV_16UC1}, {".tif", CV_32FC1},  {".tif", CV_8UC1},
                         {".tif", CV_8UC3},  {".tiff", CV_16UC1}, {".TIF", CV_32FC1}};
   int k = 0;
@@ -91,7 +91,10 @@ TEST(WriteImageLight, SamePixelsAndTypesAsOpenImageIo) {
     const std::string oiio = Dir() + "/oiio" + std::to_string(k) + c.ext;
     ++k;
     ASSERT_TRUE(LightWriterHandles(light, image)) << light;
+    const cv::Mat before = image.clone();
     WriteImageLight(light, image);
+    // The caller's pixels are left alone (BGR -> RGB happens in a copy).
+    EXPECT_EQ(0, cv::norm(before, image, cv::NORM_INF) > 0 ? 1 : 0) << light;
     WriteWithOiio(oiio, image);
     const Pixels a = ReadBack(light), b = ReadBack(oiio);
     EXPECT_EQ(a.width, image.cols) << light;
@@ -108,6 +111,7 @@ TEST(WriteImageLight, LeavesOtherFormatsToOpenImageIo) {
   EXPECT_FALSE(LightWriterHandles("a.exr", cv::Mat(4, 4, CV_32FC1)));
   EXPECT_FALSE(LightWriterHandles("a.png", cv::Mat(4, 4, CV_32FC1)));  // PNG has no float
   EXPECT_FALSE(LightWriterHandles("a.png", cv::Mat(4, 4, CV_8UC2)));
+  EXPECT_FALSE(LightWriterHandles("a.png", cv::Mat(4, 4, CV_8UC4)));  // OpenImageIO's alpha
   EXPECT_FALSE(LightWriterHandles("dir.png/a", cv::Mat(4, 4, CV_8UC1)));
   EXPECT_TRUE(LightWriterHandles("A.PNG", cv::Mat(4, 4, CV_8UC1)));
 }

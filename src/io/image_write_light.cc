@@ -31,12 +31,16 @@ std::string LowerExtension(const std::string& path) {
 bool IsPng(const std::string& ext) { return ext == ".png"; }
 bool IsTiff(const std::string& ext) { return ext == ".tif" || ext == ".tiff"; }
 
-// BGR(A) -> RGB(A), continuous (as image_io.cc before OpenImageIO).
+// BGR -> RGB into a new buffer: converting in place (cvtColor(img, img) on a Mat
+// sharing the caller's pixels, as image_io.cc does) would swap the caller's channels too.
 cv::Mat FileOrder(const cv::Mat& image) {
-  cv::Mat img = image.isContinuous() ? image : image.clone();
-  if (img.channels() == 3) cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
-  if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2RGBA);
-  return img;
+  cv::Mat out;
+  if (image.channels() == 3) {
+    cv::cvtColor(image, out, cv::COLOR_BGR2RGB);
+  } else {
+    out = image;
+  }
+  return out;
 }
 
 struct PngError {
@@ -108,11 +112,6 @@ void WriteTiff(const std::string& path, const cv::Mat& img) {
   TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, is_float ? SAMPLEFORMAT_IEEEFP : SAMPLEFORMAT_UINT);
   TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, channels >= 3 ? PHOTOMETRIC_RGB : PHOTOMETRIC_MINISBLACK);
   TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
-  if (channels == 4) {
-    // As OpenImageIO writes a fourth channel: associated alpha.
-    const std::uint16_t extra[] = {EXTRASAMPLE_ASSOCALPHA};
-    TIFFSetField(tif, TIFFTAG_EXTRASAMPLES, 1, extra);
-  }
   TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_ADOBE_DEFLATE);  // OpenImageIO's default
   TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, TIFFDefaultStripSize(tif, 0));
   bool ok = true;
@@ -129,7 +128,9 @@ void WriteTiff(const std::string& path, const cv::Mat& img) {
 bool LightWriterHandles(const std::string& path, const cv::Mat& image) {
   const std::string ext = LowerExtension(path);
   const int c = image.channels();
-  if (image.empty() || (c != 1 && c != 3 && c != 4)) return false;
+  // Four channels stay with OpenImageIO: it takes them as premultiplied alpha and divides
+  // the colours by alpha when writing a PNG, which these writers would not reproduce.
+  if (image.empty() || (c != 1 && c != 3)) return false;
   if (IsPng(ext)) return image.depth() == CV_8U || image.depth() == CV_16U;
   if (IsTiff(ext)) return image.depth() == CV_8U || image.depth() == CV_16U || image.depth() == CV_32F;
   return false;

@@ -11,11 +11,11 @@
 namespace ironkit {
 
 // True when `path` names a format and `image` a type these writers handle: .png with 8- or
-// 16-bit unsigned, .tif/.tiff with 8- or 16-bit unsigned or 32-bit float, 1, 3 (BGR) or 4
-// (BGRA) channels each. Extensions are matched case-insensitively.
+// 16-bit unsigned, .tif/.tiff with 8- or 16-bit unsigned or 32-bit float, 1 or 3 (BGR)
+// channels each (4 channels: OpenImageIO, see the .cc). Extensions match in any case.
 bool LightWriterHandles(const std::string& path, const cv::Mat& image);
 
-// Writes `image` (as WriteImage: BGR(A) in memory, RGB(A) in the file).
+// Writes `image` (as WriteImage: BGR in memory, RGB in the file).
 // @throws FileError when the file cannot be written, or when !LightWriterHandles.
 void WriteImageLight(const std::string& path, const cv::Mat& image);
 
