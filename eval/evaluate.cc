@@ -96,7 +96,7 @@ PclWayTimes TimePclWay(const std::vector<Vec3f>& garment_board, const Perception
   RsdOptions ro = rsd.rsd;
   ro.threads = threads;
   timer.Reset();
-  (void)ComputeRsd(garment_board, normals.normals, ro);  // pcl::RSDEstimation (perception/rsd.h)
+  (void)ComputeRsdPcl(garment_board, normals.normals, ro);  // pcl::RSDEstimation (perception/rsd.h)
   t.rsd_s = timer.Seconds();
   return t;
 }

@@ -109,7 +109,7 @@ std::vector<ClaimVerdict> CheckPaperClaims(const std::map<std::string, Descripto
                       partial ? std::nullopt : wild->second.mean_descriptor_time_s,
                       partial ? std::nullopt : rsd->mean_descriptor_time_s, own_rsd,
                       partial ? "the means are partial"
-                              : "ironkit has no RSD of its own yet: the rsd run is PCL's RSDEstimation"));
+                              : "not like for like: the rsd run is not ironkit's own RSD"));
   return out;
 }
 

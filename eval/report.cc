@@ -297,7 +297,7 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
                          WithCount(Num(w.mean_descriptor_time_s), w.time_scans),
                          WithCount(Num(r.mean_descriptor_time_s), r.time_scans),
                          ratio(w.mean_descriptor_time_s, r.mean_descriptor_time_s),
-                         own ? "yes" : "no: ironkit has no RSD of its own (the rsd run is PCL's)"});
+                         own ? "yes" : "no: the rsd run is not ironkit's own RSD"});
       doc.push_back(TableBlock(sp));
     }
   }

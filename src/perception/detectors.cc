@@ -47,11 +47,15 @@ std::vector<DetectorInfo> MakeRegistry() {
     DetectorInfo d;
     d.name = "rsd";
     d.describe = [](const PerceptionOptions& o) {
-      return "RSD baseline: pcl::RSDEstimation r_min (radius " + Num(o.rsd.radius) + " m, plane radius " +
-             Num(o.rsd.plane_radius) + " m, normals radius " + Num(o.normals.radius) +
-             " m), min-max normalised; wrinkle = low normalised r_min (curved)";
+      const bool fast = o.rsd.implementation == RsdOptions::Implementation::kFast;
+      return std::string("RSD baseline: r_min as pcl::RSDEstimation (radius ") + Num(o.rsd.radius) +
+             " m, plane radius " + Num(o.rsd.plane_radius) + " m, normals radius " + Num(o.normals.radius) +
+             " m; " + (fast ? "ironkit's exact kernel" : "PCL's RSDEstimation") +
+             "), min-max normalised; wrinkle = low normalised r_min (curved)";
     };
-    d.implementation = "pcl::RSDEstimation";
+    // The default rsd run uses ironkit's own exact kernel (rsd_fast.cc), so the speed claim's
+    // "ironkit" pair compares ironkit's WiLD with ironkit's RSD.
+    d.implementation = "ironkit";
     d.compute = [](const DetectorInput& in) {
       return ComputeRsd(in.points_board, in.normals.normals, in.options.rsd).r_min;
     };
