@@ -137,6 +137,16 @@ std::string MetadataSummary(const std::string& metadata_json) {
   return out;
 }
 
+// Where the dataset's labels come from, as its dataset.json states it: "labels" (e.g.
+// "synthetic, rule: ..." or "hand labels by ..."), else the older synthetic "label_rule".
+std::string LabelsLine(const std::string& manifest_json) {
+  const json j = json::parse(manifest_json, nullptr, /*allow_exceptions=*/false);
+  if (j.is_object() && j.contains("labels") && j["labels"].is_string()) return "Labels: " + j["labels"].get<std::string>() + ".";
+  if (j.is_object() && j.contains("label_rule") && j["label_rule"].is_string())
+    return "Labels: synthetic, rule: " + j["label_rule"].get<std::string>() + ".";
+  return "Labels: not stated (the dataset has no dataset.json \"labels\" entry).";
+}
+
 std::string ClaimStatement(const DatasetEval& eval) {
   std::string out;
   for (const ClaimVerdict& v : CheckPaperClaims(eval.summary)) out += (out.empty() ? "" : " ") + v.text;
@@ -151,6 +161,7 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
   doc.push_back(Text("Dataset: " + eval.dataset.root + " (" + std::to_string(eval.scans.size()) +
                      " scans). Command:"));
   doc.push_back(Code(in.command_line));
+  doc.push_back(Text(LabelsLine(eval.dataset.manifest_json)));
   for (const std::string& n : in.notes) doc.push_back(Text(n));
 
   // Table I layout.

@@ -98,7 +98,13 @@ int RunSynth(int argc, char** argv) {
       "household (12: floor, walls (some touching the board), a table / shelf / clutter box with tops\n"
       "near the board's height, an iron or a bottle on the board, striped / checked / dotted / printed\n"
       "garments and covers, low-contrast pairs, 0-3 wrinkles, a random sensor pose; per scan a mix of\n"
-      "exports without up axis, without colour, with normals; vertex property surface).\n"
+      "exports without up axis, without colour, with normals; vertex property surface; half of the\n"
+      "garments with structure as below, some with a compression crease family),\n"
+      "garments (12: shirts / polos, trousers, towels, dishcloths on a table, with collars, plackets,\n"
+      "buttons, pockets, waistbands, hems, seams and folded sleeves; 4 flat (structure only), 8 with\n"
+      "compression crease families (tapered, branching, crossing) or painted bumps; vertex property\n"
+      "structure: 1 layer, 2 seam, 3 button). Labels mark wrinkles only, never structure; dataset.json\n"
+      "\"labels\" states the rule, \"role\" the dataset's role (--role).\n"
       "--export frames writes single organised RGB-D frames instead (NAME.depth.png 16-bit mm,\n"
       "NAME.color.png, NAME.intrinsics.json, NAME.labels.png and NAME.garment.png masks 0/255).\n"
       "Exit: 0 done, 1 error, 2 usage.",
@@ -108,7 +114,7 @@ int RunSynth(int argc, char** argv) {
   bool quiet = false, progress = false, frame_ply = false;
   std::string export_kind = "mesh";
   app.add_option("OUTDIR", outdir, "output directory (created)")->required();
-  app.add_option("--preset", options.preset, "paper10, tune, mixed, hard, dense, room, household")
+  app.add_option("--preset", options.preset, "paper10, tune, mixed, hard, dense, room, household, garments")
       ->capture_default_str();
   app.add_option("--seed", options.seed, "scene seed")->capture_default_str();
   app.add_option("--count", options.count, "number of scans (default: the preset's count)")
@@ -130,6 +136,11 @@ int RunSynth(int argc, char** argv) {
   app.add_flag("--frame-ply", frame_ply,
                "with frames: also OUTDIR[/frames]/clouds/NAME.ply, the organised camera-frame cloud "
                "(NaN where no reading) with label, garment and surface");
+  app.add_option("--role", options.role,
+                 "the dataset's role, recorded in dataset.json: development, tuning (thresholds are "
+                 "chosen on it), held-out (measured once, no change judged on it)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"development", "tuning", "held-out"}));
   app.add_option("--threads", options.threads, "worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");

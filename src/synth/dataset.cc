@@ -67,6 +67,37 @@ void AddGarmentJson(const Scene& s, nlohmann::json* e) {
   (*e)["color_rgb"] = Color(s.garment_color);
   (*e)["board_cover_rgb"] = Color(s.board.cover_color);
   (*e)["wrinkles"] = static_cast<int>(s.wrinkles.size());
+  if (s.structure.empty()) return;
+  (*e)["garment_style"] = s.garment_style;
+  (*e)["support"] = s.support;
+  (*e)["layer_thickness_m"] = Round(s.layer_thickness, 1e6);
+  nlohmann::json parts = nlohmann::json::array();
+  for (const GarmentPart& p : s.structure) {
+    nlohmann::json q{{"name", p.name}, {"kind", ToString(p.kind)}};
+    if (p.kind == StructureKind::kLayer) {
+      q["layers"] = p.layers;
+      q["step_m"] = Round(p.layers * s.layer_thickness, 1e6);
+      if (p.seam_inset >= 0) q["seam_height_m"] = Round(p.height, 1e6);
+    } else {
+      q["height_m"] = Round(p.height, 1e6);
+      q["width_m"] = Round(p.width, 1e6);
+    }
+    parts.push_back(q);
+  }
+  (*e)["structure"] = parts;
+}
+
+// The labelling rule, stated once for every synthetic dataset (scans and frames).
+std::string SyntheticLabelRule(const LabelOptions& l) {
+  char buf[640];
+  std::snprintf(buf, sizeof(buf),
+                "synthetic, rule: a garment vertex on the board top is labelled wrinkle w when the cloth's height "
+                "above its unwrinkled surface (which includes layers, seams, buttons and hems) is >= %.2f x the "
+                "current peak of wrinkle w (the wrinkle owning that cell: the largest generated relief there); a "
+                "wrinkle whose peak is below %.1f mm is not labelled. Layers, seams, hems, buttons and the garment's "
+                "edges are never labelled (vertex property 'structure' tells them where present)",
+                l.label_fraction, 1000.0 * l.min_wrinkle_height);
+  return buf;
 }
 
 void AddSurfaceCounts(const std::vector<double>& surface, nlohmann::json* e) {
@@ -83,6 +114,7 @@ void AddCommonRecipe(const DatasetOptions& options, std::size_t count, nlohmann:
   (*j)["seed"] = options.seed;
   (*j)["first"] = options.first;
   (*j)["count"] = static_cast<int>(count);
+  (*j)["role"] = options.role;
   std::string cmd = "ironkit synth OUTDIR --preset " + options.preset + " --seed " +
                     std::to_string(options.seed) + " --count " + std::to_string(count);
   if (options.first) cmd += " --first " + std::to_string(options.first);
@@ -90,6 +122,7 @@ void AddCommonRecipe(const DatasetOptions& options, std::size_t count, nlohmann:
   if (options.voxel > 0) cmd += " --voxel " + std::to_string(options.voxel);
   if (options.up_axis != "plan") cmd += " --up-axis " + options.up_axis;
   if (options.color != "plan") cmd += " --color " + options.color;
+  cmd += " --role " + options.role;
   (*j)["command"] = cmd;
   if (options.up_axis != "plan") (*j)["up_axis_mode"] = options.up_axis;
   if (options.color != "plan") (*j)["color_mode"] = options.color;
@@ -111,6 +144,8 @@ void DatasetOptions::Check() const {
                 up_axis, "' is invalid: must be plan, record or omit");
   IRONKIT_CHECK(color == "plan" || color == "yes" || color == "no", "DatasetOptions.color = '", color,
                 "' is invalid: must be plan, yes or no");
+  IRONKIT_CHECK(role == "development" || role == "tuning" || role == "held-out", "DatasetOptions.role = '", role,
+                "' is invalid: must be development, tuning or held-out");
 }
 
 int DatasetOptions::ResolvedCount() const { return count > 0 ? count : PresetDefaultCount(preset); }
@@ -229,7 +264,7 @@ PlyMesh ToPlyMesh(const Scan& scan) {
   mesh.points = scan.points;
   mesh.colors = scan.colors;
   mesh.normals = scan.normals;
-  for (const char* name : {"label", "garment", "surface"}) {
+  for (const char* name : {"label", "garment", "surface", "structure"}) {
     const std::vector<double>* values = scan.property(name);
     if (!values) continue;
     PlyProperty p;
@@ -260,10 +295,16 @@ std::string DatasetJson(const DatasetOptions& options, const std::vector<Generat
                          : "scan frame = the RGB-D camera (x right, y down, z forward) at the head's reference pose, as KinectFusion outputs";
   j["label_field"] = "label";
   j["garment_field"] = "garment";
+  j["labels"] = SyntheticLabelRule(scanner.labels);
   j["label_rule"] =
       "label = 1-based wrinkle id (0 none): a garment vertex on the board top whose wrinkle "
       "height above the flat cloth is >= label_fraction x that wrinkle's current peak; a wrinkle "
       "whose peak is below min_wrinkle_height is not labelled";
+  if (options.preset == "garments" || options.preset == "household") {
+    j["structure_field"] = "structure";
+    j["structure_codes"] = "structure: 0 body (or not garment), 1 layer (collar, placket, hem, pocket, waistband, "
+                           "folded sleeve), 2 seam ridge, 3 button; only in scans whose garment has structure";
+  }
   j["label_fraction"] = scanner.labels.label_fraction;
   j["min_wrinkle_height_m"] = scanner.labels.min_wrinkle_height;
   if (household) {
@@ -292,10 +333,16 @@ std::string DatasetJson(const DatasetOptions& options, const std::vector<Generat
     for (std::size_t i = 0; gp && i < gp->size(); ++i) garment += (*gp)[i] != 0;
     for (std::size_t i = 0; lp && i < lp->size(); ++i) labelled += (*lp)[i] != 0;
     nlohmann::json wl = nlohmann::json::array();
-    for (const Wrinkle& w : s.wrinkles)
-      wl.push_back({{"height_m", std::round(w.height * 1e6) / 1e6},
-                    {"width_m", std::round(w.width * 1e6) / 1e6},
-                    {"length_m", std::round(w.length * 1e6) / 1e6}});
+    for (const Wrinkle& w : s.wrinkles) {
+      nlohmann::json wj{{"height_m", std::round(w.height * 1e6) / 1e6},
+                        {"width_m", std::round(w.width * 1e6) / 1e6},
+                        {"length_m", std::round(w.length * 1e6) / 1e6}};
+      if (w.kind != "painted") {
+        wj["kind"] = w.kind;
+        wj["family"] = w.family;
+      }
+      wl.push_back(wj);
+    }
     nlohmann::json e;
     e["file"] = g.file;
     e["index"] = g.index;
@@ -340,9 +387,10 @@ std::string FramesDatasetJson(const DatasetOptions& options, const std::vector<G
   j["files"] = "NAME.depth.png (16-bit, mm, 0 = no reading), NAME.color.png (8-bit RGB, registered; absent when "
                "color is false), NAME.intrinsics.json, NAME.labels.png (255 = wrinkle pixel), NAME.garment.png "
                "(255 = garment pixel); masks are 0 where the depth has no reading";
+  const ScannerOptions scanner = options.Scanner();
+  j["labels"] = SyntheticLabelRule(scanner.labels);
   j["label_rule"] = "as the fused scans: a garment pixel on the board top whose wrinkle height is >= label_fraction "
                     "x that wrinkle's peak, decided on the noise-free surface seen through the pixel";
-  const ScannerOptions scanner = options.Scanner();
   j["label_fraction"] = scanner.labels.label_fraction;
   j["min_wrinkle_height_m"] = scanner.labels.min_wrinkle_height;
   j["surface_codes"] = kSurfaceCodes;
@@ -410,6 +458,7 @@ DatasetOptions ReadDatasetRecipe(const std::string& path) {
     o.points = j.value("points", static_cast<std::size_t>(0));
     o.up_axis = j.value("up_axis_mode", std::string("plan"));
     o.color = j.value("color_mode", std::string("plan"));
+    o.role = j.value("role", std::string("development"));
     if (j.value("mode", std::string("kinfu")) == "kinfu") {
       const double v = j.value("voxel", 0.0);
       if (v != PresetScannerOptions(o.preset).voxel) o.voxel = v;

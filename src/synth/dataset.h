@@ -24,6 +24,9 @@ struct DatasetOptions {
   // presets record the up axis and colour), "record" / "omit" and "yes" / "no" force them.
   std::string up_axis = "plan";  // up axis + frames in dataset.json: plan, record, omit
   std::string color = "plan";    // colour in the files: plan, yes, no
+  // What the dataset is for, recorded in dataset.json: development (look at it, change code on
+  // it), tuning (choose thresholds on it) or held-out (measured once, no change judged on it).
+  std::string role = "development";
   void Check() const;
   int ResolvedCount() const;
   ScannerOptions Scanner() const;  // the preset's scanner options with voxel/threads applied
@@ -68,7 +71,8 @@ std::string ScanFileName(const std::string& preset, int index);
 GeneratedScan GenerateScan(const DatasetOptions& options, int index);
 
 // x y z float, [nx ny nz float,] red green blue uchar, label uchar, garment uchar[, surface
-// uchar]; no faces. Normals and surface only when the scan has them (household scans).
+// uchar][, structure uchar]; no faces. Normals and surface only when the scan has them
+// (household scans), structure only for garments with structure (StructureKind codes).
 PlyMesh ToPlyMesh(const Scan& scan);
 
 // dataset.json text for the generated scans (deterministic: no times, no host names).

@@ -44,14 +44,46 @@ const WrinkleRange kHardWrinkles{0.004, 0.007, 0.070, 0.110, 0.15, 0.28};
 struct Plan {
   GarmentType type;
   NamedColor color;
-  int wrinkles;
+  int wrinkles;  // painted ridges
   Rgb cover = kCoverLightGrey;
   WrinkleRange range = kPaperWrinkles;
+  // Garment structure and compression creases (preset "garments"; household: see MakeScene).
+  bool structured = false;
+  internal::CreasePlan creases{};
+  bool sleeves = true;   // shirts: sleeves stick out (else folded over the body)
+  bool table = false;    // the support is a table, not an ironing board
 };
 
 const std::vector<std::string>& Names() {
-  static const std::vector<std::string> names{"paper10", "tune", "mixed", "hard", "dense", "room", "household"};
+  static const std::vector<std::string> names{"paper10", "tune", "mixed", "hard", "dense", "room", "household", "garments"};
   return names;
+}
+
+// Preset "garments": a cycle of 12 plans (4 flat: structure only), colours and covers drawn.
+Plan GarmentsPlan(int index, Rng* rng) {
+  using G = GarmentType;
+  struct Row {
+    G type;
+    int painted, families;
+    bool crossing, branching, sleeves, table;
+  };
+  static const Row rows[12] = {
+      {G::kShirt, 0, 0, false, false, true, false},     {G::kShirt, 0, 1, false, false, true, false},
+      {G::kTrousers, 0, 0, false, false, true, false},  {G::kTrousers, 0, 2, true, false, true, false},
+      {G::kTowel, 0, 0, false, false, true, false},     {G::kTowel, 2, 0, false, false, true, false},
+      {G::kDishcloth, 0, 0, false, false, true, true},  {G::kDishcloth, 0, 1, false, true, true, true},
+      {G::kShirt, 0, 2, true, false, false, false},     {G::kTrousers, 1, 1, false, true, true, false},
+      {G::kTowel, 0, 2, true, true, true, false},       {G::kShirt, 1, 1, false, true, false, false}};
+  const Row& r = rows[index % 12];
+  const Rgb covers[] = {kCoverLightGrey, kCoverBlueGrey, kCoverCream, kCoverPaleGrey, kCoverDark};
+  const Rgb tables[] = {{150, 110, 70}, {120, 85, 55}, {226, 224, 218}, {70, 70, 74}};
+  Plan p{r.type, kMixedPalette[rng->Int(0, static_cast<int>(std::size(kMixedPalette)) - 1)], r.painted,
+         r.table ? tables[rng->Int(0, 3)] : covers[rng->Int(0, 4)], kMixedWrinkles};
+  p.structured = true;
+  p.creases = {r.families, r.crossing, r.branching};
+  p.sleeves = r.sleeves;
+  p.table = r.table;
+  return p;
 }
 
 Plan PlanFor(const std::string& preset, int index, Rng* rng) {
@@ -94,6 +126,7 @@ Plan PlanFor(const std::string& preset, int index, Rng* rng) {
     }
     return p;
   }
+  if (preset == "garments") return GarmentsPlan(index, rng);
   // mixed
   const Rgb covers[] = {kCoverLightGrey, kCoverBlueGrey, kCoverCream};
   Plan p{static_cast<G>(rng->Int(0, 3)),
@@ -107,22 +140,26 @@ struct Silhouette {
   GarmentType type;
   double a = 0.18, b = 0.14;  // half sizes (torso / body)
   double corner = 0.02;
+  bool sleeves = true;        // shirts: false = the sleeves are folded over the body
   bool Contains(double u, double v) const {
     switch (type) {
       case GarmentType::kFlatPatch:
+      case GarmentType::kDishcloth:
       case GarmentType::kTowel: {
         double du = std::abs(u) - (a - corner), dv = std::abs(v) - (b - corner);
         if (std::abs(u) > a || std::abs(v) > b) return false;
         if (du > 0 && dv > 0) return du * du + dv * dv <= corner * corner;
         return true;
       }
+      case GarmentType::kShirt:
       case GarmentType::kTShirt: {
         const double neck = 0.075;
         if (std::hypot(u - a, v) < neck) return false;
         if (std::abs(u) <= a && std::abs(v) <= b) return true;
         // short sleeves sticking out sideways near the shoulders
-        return u >= a - 0.17 && u <= a - 0.01 && std::abs(v) <= b + 0.15;
+        return sleeves && u >= a - 0.17 && u <= a - 0.01 && std::abs(v) <= b + 0.15;
       }
+      case GarmentType::kTrousers:
       case GarmentType::kTrouserLeg: {
         if (std::abs(u) > a) return false;
         const double t = (u + a) / (2 * a);  // 0 at the waist end (tail), 1 at the hem
@@ -132,6 +169,22 @@ struct Silhouette {
     return false;
   }
 };
+
+// A table instead of the ironing board (dishcloths on a kitchen or dining table): a wide top
+// with one rounded end (the board model's outline with nose radius = half width), 75 cm high,
+// four vertical legs.
+void MakeTable(Rng* rng, Board* b) {
+  b->length = rng->Uniform(1.2, 1.6);
+  b->tail_half_width = b->nose_radius = rng->Uniform(0.35, 0.45);
+  b->height = 0.75;
+  b->thickness = 0.03;
+  b->leg_color = b->cover_color;
+  b->legs.clear();
+  const double xt = -0.5 * b->length + 0.08, xn = 0.5 * b->length - b->nose_radius, y = b->tail_half_width - 0.08;
+  for (double x : {xt, xn})
+    for (double side : {-1.0, 1.0})
+      b->legs.push_back({Vec3d(x, side * y, -b->thickness), Vec3d(x, side * y, -b->height), 0.025});
+}
 
 Vec2d Bezier(const Vec2d* c, double t) {
   const double s = 1 - t;
@@ -149,13 +202,14 @@ int PresetDefaultCount(const std::string& preset) {
   if (preset == "hard") return 8;
   if (preset == "dense" || preset == "room") return 1;
   if (preset == "household") return 12;
-  throw Error("unknown preset '" + preset + "' (paper10, tune, mixed, hard, dense, room, household)");
+  if (preset == "garments") return 12;
+  throw Error("unknown preset '" + preset + "' (paper10, tune, mixed, hard, dense, room, household, garments)");
 }
 
 void SceneOptions::Check() const {
   const auto& n = Names();
   IRONKIT_CHECK(std::find(n.begin(), n.end(), preset) != n.end(), "SceneOptions.preset = '",
-                preset, "' is invalid: must be one of paper10, tune, mixed, hard, dense, room, household");
+                preset, "' is invalid: must be one of paper10, tune, mixed, hard, dense, room, household, garments");
   IRONKIT_CHECK_OPTION(index >= 0, "SceneOptions.index", index, ">= 0");
 }
 
@@ -242,9 +296,17 @@ Scene MakeScene(const SceneOptions& options) {
   scene.color_name = plan.color.name;
 
   // Garment layout.
+  if (plan.table) MakeTable(&rng, &board);
+  scene.support = plan.table ? "table" : "board";
   Silhouette sil{plan.type};
+  sil.sleeves = plan.sleeves;
   double cx = 0, cy = rng.Uniform(-0.015, 0.015), yaw_deg = rng.Uniform(-6.0, 6.0);
   switch (plan.type) {
+    case GarmentType::kDishcloth:
+      sil.a = rng.Uniform(0.2, 0.28); sil.b = rng.Uniform(0.15, 0.22); sil.corner = 0.008;
+      cx = rng.Uniform(-0.22, -0.02);
+      yaw_deg = rng.Uniform(-25.0, 25.0);
+      break;
     case GarmentType::kFlatPatch:
       sil.a = rng.Uniform(0.15, 0.20); sil.b = rng.Uniform(0.12, 0.15); sil.corner = 0.02;
       cx = rng.Uniform(-0.30, -0.05);
@@ -253,10 +315,12 @@ Scene MakeScene(const SceneOptions& options) {
       sil.a = rng.Uniform(0.24, 0.30); sil.b = rng.Uniform(0.20, 0.23); sil.corner = 0.01;
       cx = rng.Uniform(-0.25, -0.12);
       break;
+    case GarmentType::kShirt:
     case GarmentType::kTShirt:
       sil.a = rng.Uniform(0.26, 0.30); sil.b = rng.Uniform(0.21, 0.24);
       cx = rng.Uniform(-0.22, -0.12);
       break;
+    case GarmentType::kTrousers:
     case GarmentType::kTrouserLeg:
       sil.a = rng.Uniform(0.33, 0.38); sil.b = rng.Uniform(0.12, 0.135);
       cx = rng.Uniform(-0.12, -0.02);
@@ -276,7 +340,26 @@ Scene MakeScene(const SceneOptions& options) {
   g.flat.assign(cells, 0.f);
   g.height.assign(cells, 0.f);
   g.wrinkle_id.assign(cells, 0);
-  const double thickness = rng.Uniform(0.0015, 0.003);
+  double thickness = rng.Uniform(0.0015, 0.003);
+  // Garment structure: every "garments" scan; half of the household scans, drawn from their own
+  // stream so that the rest of a household scene (room, colours, wrinkles) stays as before.
+  Rng structure_rng(internal::MixSeed(options.seed, static_cast<std::uint64_t>(options.index),
+                                      preset_hash ^ 0x5354525543ull));
+  const bool household_structure = options.preset == "household" && structure_rng.Uniform() < 0.5;
+  Rng* srng = plan.structured ? &rng : &structure_rng;
+  if (plan.structured || household_structure) {
+    // A shirt or a trouser leg lies on the board as two layers (front and back), a towel or a
+    // dishcloth as one. One loose layer (fabric plus the air it traps): 0.8-1.5 mm, terry
+    // towelling 1.5-3 mm. Household scans keep their drawn body thickness.
+    const bool two = plan.type == GarmentType::kShirt || plan.type == GarmentType::kTShirt ||
+                     plan.type == GarmentType::kTrousers || plan.type == GarmentType::kTrouserLeg;
+    if (plan.structured) {
+      scene.layer_thickness = plan.type == GarmentType::kTowel ? srng->Uniform(0.0015, 0.003) : srng->Uniform(0.0008, 0.0015);
+      thickness = (two ? 2 : 1) * scene.layer_thickness;
+    } else {
+      scene.layer_thickness = thickness / (two ? 2 : 1);
+    }
+  }
   // Two long waves of +-0.5 mm: the cloth is never perfectly flat (not a wrinkle).
   double wave_k[2], wave_dir[2], wave_phase[2];
   for (int i = 0; i < 2; ++i) {
@@ -302,6 +385,11 @@ Scene MakeScene(const SceneOptions& options) {
                                                std::sin(wave_dir[k]) * p.y()) + wave_phase[k]);
       g.flat[i] = static_cast<float>(thickness + (e <= 0 ? wave : 0.0));
     }
+  }
+
+  if (scene.layer_thickness > 0) {
+    scene.structure = internal::MakeGarmentStructure(plan.type, sil.a, sil.b, sil.sleeves, srng, &scene.garment_style);
+    internal::ApplyStructure(&scene);
   }
 
   // Wrinkle placement: inside the garment on the board top, clear of the edges and of each
@@ -357,12 +445,26 @@ Scene MakeScene(const SceneOptions& options) {
     }
     // mixed/hard: a garment too small for its plan keeps the wrinkles that fit (recorded in
     // the scene); the bundled presets must get exactly their plan.
-    if (!placed && (options.preset == "mixed" || options.preset == "hard" || options.preset == "household") && w > 0) break;
+    if (!placed && (options.preset == "mixed" || options.preset == "hard" || options.preset == "household" ||
+                    options.preset == "garments") && w > 0) break;
     IRONKIT_CHECK(placed, "MakeScene: could not place wrinkle ", w + 1, " of ", plan.wrinkles,
                   " on the ", ToString(plan.type), " (preset ", options.preset, ", seed ",
                   options.seed, ", index ", options.index, ")");
   }
-  // Heights: flat + the largest wrinkle excess; the cell belongs to that wrinkle.
+  // Compression crease families ("garments"; household scans with structure and a wrinkle plan:
+  // one family on half of them).
+  internal::CreasePlan crease_plan = plan.creases;
+  if (household_structure && plan.wrinkles > 0 && structure_rng.Uniform() < 0.5)
+    crease_plan = {1, false, structure_rng.Uniform() < 0.3};
+  if (crease_plan.families > 0) {
+    std::vector<Vec2d> centres;
+    for (std::size_t ci : candidates) centres.push_back(g.CellCentre(static_cast<int>(ci % g.nx), static_cast<int>(ci / g.nx)));
+    internal::AddCompressionCreases(crease_plan, centres, clearance, plan.structured ? &rng : &structure_rng, &scene);
+  }
+  IRONKIT_CHECK(scene.wrinkles.size() <= 255, "MakeScene: more than 255 wrinkles");
+  // Heights: flat + the largest wrinkle excess; the cell belongs to that wrinkle. Layered cloth
+  // (a collar, a waistband) is stiffer and buckles less: the excess there is divided by
+  // 1 + 0.5 x its extra layers.
   for (std::size_t w = 0; w < scene.wrinkles.size(); ++w) {
     const Wrinkle& wr = scene.wrinkles[w];
     Eigen::AlignedBox2d box;
@@ -375,8 +477,9 @@ Scene MakeScene(const SceneOptions& options) {
       for (int ix = x0; ix <= x1; ++ix) {
         const std::size_t i = g.Index(ix, iy);
         if (!top.at<uchar>(iy, ix)) continue;
-        const double ex = RidgeExcess(wr, g.CellCentre(ix, iy));
+        double ex = RidgeExcess(wr, g.CellCentre(ix, iy));
         if (ex <= 0) continue;
+        if (!g.structure.empty()) ex /= 1.0 + 0.5 * g.structure[i] / scene.layer_thickness;
         const int cur = g.wrinkle_id[i];
         const double cur_ex = cur ? g.height[i] - g.flat[i] : 0.0;
         if (ex > cur_ex) {

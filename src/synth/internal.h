@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <vector>
 
 #include "synth/scene.h"
 
@@ -43,6 +45,36 @@ inline std::uint64_t MixSeed(std::uint64_t a, std::uint64_t b, std::uint64_t c =
 // (negative inside); *q = nearest outline point, *n = unit outward normal direction at q as
 // seen from p (p = q + distance * n for points outside).
 double NearestOutlinePoint(const Board& board, const Vec2d& p, Vec2d* q, Vec2d* n);
+
+// Nearest point of a polyline to p: distance, arc length there, segment index and the
+// parameter t in [0, 1] along that segment (s, segment, t may be null).
+void PolylineNearest(const std::vector<Vec2d>& line, const Vec2d& p, double* dist, double* s,
+                     std::size_t* segment, double* t);
+
+// Garment structure (structure.cc): the parts of a garment of `type` whose outline has half
+// sizes a (along u) and b (across v) in its layout frame; `sleeves` = a shirt's sleeves stick
+// out (else they are folded over the body). Sets *style ("polo", "shirt", ...).
+std::vector<GarmentPart> MakeGarmentStructure(GarmentType type, double a, double b, bool sleeves,
+                                              Rng* rng, std::string* style);
+// Adds the relief of scene->structure (layers of scene->layer_thickness, seams, buttons) to
+// garment.flat over the garment's mask and fills garment.structure / structure_kind.
+void ApplyStructure(Scene* scene);
+
+// Compression crease families (creases.cc). A family is what a sheet pushed together along one
+// direction buckles into: n roughly parallel creases, each shortening the cloth by delta(s)
+// along its length, tapered to zero at both tips.
+struct CreasePlan {
+  int families = 0;        // compression families to add
+  bool crossing = false;   // the second family crosses the first (turned 45-90 deg)
+  bool branching = false;  // the strongest crease of each family forks near one end
+};
+// Appends the families' creases to scene->wrinkles (kind "compression" / "branch"), every crest
+// at least its half width + 6 mm inside the garment's top (clearance(p): distance of board xy p
+// to the top mask's edge, m); centres are drawn from `candidates` (board xy). Returns the number
+// of families placed.
+int AddCompressionCreases(const CreasePlan& plan, const std::vector<Vec2d>& candidates,
+                          const std::function<double(const Vec2d&)>& clearance, Rng* rng,
+                          Scene* scene);
 
 // Adds the household preset's room, furniture, objects, patterns, sensor pose and export plan
 // to a base scene made by MakeScene (household.cc).

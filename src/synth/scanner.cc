@@ -555,7 +555,7 @@ KinfuResult SimulateKinfu(const Scene& scene, const ScannerOptions& o) {
   std::vector<Rgb> colors(n);
   std::vector<double> label(n), garment(n);
   const bool household = scene.household();
-  std::vector<double> surface(household ? n : 0);
+  std::vector<double> surface(household ? n : 0), structure(scene.structure.empty() ? 0 : n);
   const std::uint64_t color_seed = internal::MixSeed(base_seed, 0xC0104ull);
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -570,6 +570,7 @@ KinfuResult SimulateKinfu(const Scene& scene, const ScannerOptions& o) {
     label[i] = truth.label;
     garment[i] = truth.surface == Surface::kGarment ? 1.0 : 0.0;
     if (household) surface[i] = static_cast<double>(truth.surface);
+    if (!structure.empty()) structure[i] = truth.structure;
   }
   if (household && scene.export_normals) {
     // The TSDF gradient points from behind the surface to the free space the camera saw.
@@ -586,6 +587,7 @@ KinfuResult SimulateKinfu(const Scene& scene, const ScannerOptions& o) {
   res.scan.vertex_properties["label"] = std::move(label);
   res.scan.vertex_properties["garment"] = std::move(garment);
   if (household) res.scan.vertex_properties["surface"] = std::move(surface);
+  if (!structure.empty()) res.scan.vertex_properties["structure"] = std::move(structure);
   return res;
 }
 

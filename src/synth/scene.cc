@@ -19,23 +19,6 @@ Vec2d NearestOnSegment(const Vec2d& a, const Vec2d& b, const Vec2d& p) {
   return a + t * ab;
 }
 
-// Distance from p to a polyline and arc length at the nearest point.
-void PolylineDistance(const std::vector<Vec2d>& line, const Vec2d& p, double* dist, double* s) {
-  double best = std::numeric_limits<double>::infinity(), best_s = 0.0, acc = 0.0;
-  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
-    Vec2d ab = line[i + 1] - line[i];
-    double len2 = ab.squaredNorm(), len = std::sqrt(len2);
-    double t = len2 > 0 ? std::clamp((p - line[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    double d = (line[i] + t * ab - p).norm();
-    if (d < best) {
-      best = d;
-      best_s = acc + t * len;
-    }
-    acc += len;
-  }
-  *dist = best;
-  *s = best_s;
-}
 }  // namespace
 
 // --------------------------------------------------------------------------------- Board
@@ -76,11 +59,47 @@ const char* ToString(GarmentType type) {
     case GarmentType::kTShirt: return "tshirt";
     case GarmentType::kTrouserLeg: return "trouser_leg";
     case GarmentType::kTowel: return "towel";
+    case GarmentType::kShirt: return "shirt";
+    case GarmentType::kTrousers: return "trousers";
+    case GarmentType::kDishcloth: return "dishcloth";
+  }
+  return "unknown";
+}
+
+const char* ToString(StructureKind kind) {
+  switch (kind) {
+    case StructureKind::kBody: return "body";
+    case StructureKind::kLayer: return "layer";
+    case StructureKind::kSeam: return "seam";
+    case StructureKind::kButton: return "button";
   }
   return "unknown";
 }
 
 namespace internal {
+void PolylineNearest(const std::vector<Vec2d>& line, const Vec2d& p, double* dist, double* s,
+                     std::size_t* segment, double* t) {
+  double best = std::numeric_limits<double>::infinity(), best_s = 0.0, best_t = 0.0, acc = 0.0;
+  std::size_t best_seg = 0;
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    Vec2d ab = line[i + 1] - line[i];
+    double len2 = ab.squaredNorm(), len = std::sqrt(len2);
+    double u = len2 > 0 ? std::clamp((p - line[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    double d = (line[i] + u * ab - p).norm();
+    if (d < best) {
+      best = d;
+      best_s = acc + u * len;
+      best_seg = i;
+      best_t = u;
+    }
+    acc += len;
+  }
+  *dist = best;
+  if (s) *s = best_s;
+  if (segment) *segment = best_seg;
+  if (t) *t = best_t;
+}
+
 double NearestOutlinePoint(const Board& board, const Vec2d& p, Vec2d* q, Vec2d* n) {
   const double xt = -0.5 * board.length, xn = 0.5 * board.length - board.nose_radius;
   const double r = board.nose_radius, w = board.tail_half_width;
@@ -129,8 +148,17 @@ Rgb Shade(const Rgb& base, const Vec3d& normal_board, double jitter) {
 // ------------------------------------------------------------------------------ Wrinkles
 double RidgeExcess(const Wrinkle& wrinkle, const Vec2d& p) {
   if (wrinkle.centreline.size() < 2 || wrinkle.width <= 0) return 0.0;
-  double d, s;
-  PolylineDistance(wrinkle.centreline, p, &d, &s);
+  double d, s, t_seg;
+  std::size_t seg;
+  internal::PolylineNearest(wrinkle.centreline, p, &d, &s, &seg, &t_seg);
+  const std::size_t n = wrinkle.centreline.size();
+  if (wrinkle.crest_height.size() == n && wrinkle.crest_width.size() == n) {
+    // A compression crease: its own crest height and width at the nearest centreline point.
+    const double h = (1 - t_seg) * wrinkle.crest_height[seg] + t_seg * wrinkle.crest_height[seg + 1];
+    const double w = (1 - t_seg) * wrinkle.crest_width[seg] + t_seg * wrinkle.crest_width[seg + 1];
+    if (w <= 0 || d >= 0.5 * w) return 0.0;
+    return h * 0.5 * (1.0 + std::cos(kPi * d / (0.5 * w)));
+  }
   const double half = 0.5 * wrinkle.width;
   if (d >= half) return 0.0;
   const double profile = 0.5 * (1.0 + std::cos(kPi * d / half));
@@ -275,6 +303,7 @@ PointTruth ClassifyBoardAndGarment(const Scene& scene, const LabelGrid& labels, 
         p.z() > g.height[g.Index(ix, iy)] - kTol) {
       out.surface = Surface::kGarment;
       out.label = labels.label.empty() ? 0 : labels.label[g.Index(ix, iy)];
+      if (!g.structure_kind.empty()) out.structure = g.structure_kind[g.Index(ix, iy)];
       out.color = scene.garment_pattern.At(scene.LayoutUv(xy), scene.garment_color);
       return out;
     }
@@ -362,16 +391,19 @@ void LabelScan(const Scene& scene, const Eigen::Isometry3d& board_from_scan,
   IRONKIT_CHECK(scan != nullptr, "LabelScan: scan must not be null");
   const LabelGrid labels = ComputeLabelGrid(scene, options);
   const std::size_t nv = std::max(scan->input_vertex_count, scan->points.size());
-  std::vector<double> label(nv, 0.0), garment(nv, 0.0);
+  std::vector<double> label(nv, 0.0), garment(nv, 0.0), structure(nv, 0.0);
   for (std::size_t i = 0; i < scan->points.size(); ++i) {
     const std::size_t v = scan->input_index.size() == scan->points.size() ? scan->input_index[i] : i;
     const Vec3d p = board_from_scan * scan->points[i].cast<double>();
     const PointTruth truth = ClassifyPoint(scene, labels, p);
     garment[v] = truth.surface == Surface::kGarment ? 1.0 : 0.0;
     label[v] = truth.label;
+    structure[v] = truth.structure;
   }
   scan->vertex_properties["label"] = std::move(label);
   scan->vertex_properties["garment"] = std::move(garment);
+  // Which garment vertices lie on a layer, seam or button (only for garments with structure).
+  if (!scene.structure.empty()) scan->vertex_properties["structure"] = std::move(structure);
 }
 
 void PressFlat(GarmentGrid* g, const Vec2d& centre, double yaw, const Vec2d& half,

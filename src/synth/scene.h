@@ -67,19 +67,32 @@ struct Board {
   std::vector<Vec2d> Outline(int samples = 256) const;
 };
 
-enum class GarmentType { kFlatPatch, kTShirt, kTrouserLeg, kTowel };
-const char* ToString(GarmentType type);  // "patch", "tshirt", "trouser_leg", "towel"
+// kShirt (a polo or a shirt: the t-shirt's outline with collar, placket and buttons),
+// kTrousers (the trouser leg's outline with waistband, pockets and hems) and kDishcloth (a thin
+// cloth, 1-3 mm, often on a table) come with garment structure (preset "garments").
+enum class GarmentType { kFlatPatch, kTShirt, kTrouserLeg, kTowel, kShirt, kTrousers, kDishcloth };
+// "patch", "tshirt", "trouser_leg", "towel", "shirt", "trousers", "dishcloth"
+const char* ToString(GarmentType type);
 
 // One wrinkle: a ridge along a smooth curve. Generated excess height at a point with distance
 // d to the centreline and arc-length position s along it (0..length):
 //   excess = height * 0.5 * (1 + cos(pi * d / (width/2)))  * taper(s)   for d < width/2, else 0
 //   taper(s) = 1 in the middle, 0.5 * (1 - cos(pi * t / e)) within e = min(length/4, width)
 //              of either end, with t the distance to that end.
+//
+// A compression crease (preset "garments"; some household scans) carries its own crest profile
+// instead: crest_height[k] / crest_width[k] at centreline[k], interpolated along the nearest
+// segment, and no extra taper (the profile goes to zero at its tips). See AddCompressionCreases
+// in creases.cc for the buckling model that makes the profile.
 struct Wrinkle {
   std::vector<Vec2d> centreline;  // board-frame xy polyline samples along a smooth curve, m
   double height = 0.01;           // m, generated peak above the flat cloth
   double width = 0.04;            // m, full base width of the cross-section
   double length = 0.2;            // m, arc length of the centreline
+  std::vector<double> crest_height;  // m per centreline sample (compression creases), else empty
+  std::vector<double> crest_width;   // m per centreline sample (compression creases), else empty
+  std::string kind = "painted";   // "painted" (a raised bump), "compression", "branch"
+  int family = 0;                 // compression family (1-based), 0 = none
 };
 // The generated excess of one wrinkle at board-frame point p (formula above).
 double RidgeExcess(const Wrinkle& wrinkle, const Vec2d& p_board);
@@ -98,6 +111,11 @@ struct GarmentGrid {
   std::vector<float> flat;               // m above the board top, the unwrinkled cloth surface
   std::vector<float> height;             // m above the board top, CURRENT cloth surface (mutable)
   std::vector<std::uint8_t> wrinkle_id;  // 0 none, w = owned by wrinkles[w - 1] (fixed)
+  // Garment structure (empty when the garment has none): relief of layers, seams and buttons
+  // above the body's cloth (m, already part of `flat`) and which part dominates the cell
+  // (StructureKind). Never a wrinkle: the labels look at height - flat only.
+  std::vector<float> structure;
+  std::vector<std::uint8_t> structure_kind;
 
   std::size_t Index(int ix, int iy) const { return static_cast<std::size_t>(iy) * nx + ix; }
   Vec2d CellCentre(int ix, int iy) const { return origin + cell * Vec2d(ix, iy); }
@@ -122,6 +140,25 @@ struct HeadModel {
   double tilt0_deg = 45.0;   // looking down at the board (up in scan ~ (0,-1,-1)/sqrt 2)
   // Camera (optical) frame in the robot frame at the given head angles.
   Eigen::Isometry3d RobotFromCamera(double pan_deg, double tilt_deg) const;
+};
+
+// Codes of GarmentGrid::structure_kind and of the scans' "structure" vertex property.
+enum class StructureKind : std::uint8_t { kBody = 0, kLayer = 1, kSeam = 2, kButton = 3 };
+const char* ToString(StructureKind kind);  // "body", "layer", "seam", "button"
+
+// One part of a garment's structure in the garment's layout frame (u along its long axis, v
+// across, m; see Scene::LayoutUv). Layers: a polygon of `layers` extra cloth layers over the
+// body (a collar, placket, hem, pocket, waistband, a sleeve folded over the body), its edge a
+// ramp of StructureModel::edge_ramp; a stitched seam ridge may run along its outline at
+// `seam_inset` inside it. Seams: a ridge along the polyline. Buttons: a disc at outline[0].
+struct GarmentPart {
+  StructureKind kind = StructureKind::kLayer;
+  std::string name;              // "collar", "placket", "hem", "pocket", "waistband", ...
+  std::vector<Vec2d> outline;    // layout uv, m: polygon (layer), polyline (seam), centre (button)
+  double layers = 0.0;           // extra layers (layer parts); may be fractional (a dobby border)
+  double height = 0.0;           // m: seam ridge height (also a layer's stitched seam) / button height
+  double width = 0.0;            // m: seam ridge base width / button diameter
+  double seam_inset = -1.0;      // m, stitched ridge along the outline this far inside (< 0: none)
 };
 
 // A colour pattern over a surface, evaluated at a point of that surface's own 2D frame (m):
@@ -184,6 +221,12 @@ struct Scene {
   double garment_yaw_deg = 0.0;  // layout rotation on the board
   GarmentGrid garment;
   std::vector<Wrinkle> wrinkles;
+  // Garment structure (preset "garments", some household scans; empty elsewhere): the parts and
+  // the thickness of one cloth layer lying loose on the board (m).
+  std::vector<GarmentPart> structure;
+  double layer_thickness = 0.0;
+  std::string garment_style;     // e.g. "polo", "shirt", "trousers_front", ""
+  std::string support = "board";  // "board" (ironing board) or "table" (a wide top, dishcloths)
   double drape_radius = 0.025;  // m, bend radius of the cloth over the board edge
   double drape_max = 0.25;      // m, longest hanging length kept
   HeadModel head;
@@ -254,6 +297,7 @@ struct PointTruth {
   Surface surface = Surface::kNone;
   std::uint8_t label = 0;  // 1-based wrinkle id or 0
   Rgb color{0, 0, 0};      // unshaded surface colour
+  std::uint8_t structure = 0;  // StructureKind of the garment cell (0 body / not garment)
 };
 // What the board-frame point p (a reconstructed vertex near a surface) lies on.
 PointTruth ClassifyPoint(const Scene& scene, const LabelGrid& labels, const Vec3d& p_board);
@@ -276,11 +320,17 @@ void PressFlat(GarmentGrid* garment, const Vec2d& centre_board, double yaw_rad,
 // "mixed" (all garments and colours, 0-3 wrinkles), "hard" (white on light grey, dark on dark,
 // wide shallow wrinkles, more sensor noise), "dense" (a 2-wrinkle scene for --points), "room"
 // (the dense scene scanned with a wide sweep that takes in the floor: ~500k vertices),
+// "garments" (12 by default: shirts / polos, trousers, towels and dishcloths with structure:
+// collars, plackets, buttons, pockets, waistbands, hems, seams, folded sleeves; 4 of 12 flat,
+// the others with compression crease families (tapered, branching, crossing) and painted bumps;
+// dishcloths lie on a table; see creases.cc and structure.cc),
 // "household" (12 by default: floor, walls at random distances incl. touching the board's back
 // edge, a table / shelf / clutter box with tops near the board's height, an iron or a bottle
 // on the board, striped / checked / dotted / printed garments and covers, low-contrast pairs,
 // 0-3 wrinkles, a random sensor pose; per scan a mix of exports without up axis, without
-// colour, with normals; see MakeHouseholdExtras in household.cc).
+// colour, with normals; see MakeHouseholdExtras in household.cc; half of the garments get the
+// structure of "garments" and half of those with wrinkles a compression family, drawn from a
+// stream of their own so that the rest of the scene is what it was before structure existed).
 std::vector<std::string> PresetNames();
 int PresetDefaultCount(const std::string& preset);  // @throws Error for an unknown preset
 
