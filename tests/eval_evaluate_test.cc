@@ -281,5 +281,21 @@ TEST(GarmentIou, MeanWithCountInJsonCsvMarkdownAndHtml) {
   EXPECT_NE(ReportMarkdown(e, in, ".").find("not scored"), std::string::npos);
 }
 
+// The report states where the labels come from, in its first lines, from dataset.json.
+TEST(EvalReport, PrintsTheDatasetsLabelRuleFirst) {
+  DatasetEval e;
+  e.dataset.name = "d";
+  ReportInputs in;
+  e.dataset.manifest_json = R"({"labels": "synthetic, rule: relief above 0.25 of its own peak"})";
+  const std::string md = ReportMarkdown(e, in, ".");
+  const std::size_t at = md.find("Labels: synthetic, rule: relief above 0.25 of its own peak.");
+  ASSERT_NE(at, std::string::npos) << md;
+  EXPECT_LT(at, md.find("Table I"));
+  e.dataset.manifest_json = R"({"label_rule": "older rule text"})";
+  EXPECT_NE(ReportMarkdown(e, in, ".").find("Labels: synthetic, rule: older rule text."), std::string::npos);
+  e.dataset.manifest_json = "{}";
+  EXPECT_NE(ReportHtml(e, in).find("Labels: not stated"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace ironkit::eval
