@@ -73,7 +73,8 @@ std::string ScanFileName(const std::string& preset, int index);
 GeneratedScan GenerateScan(const DatasetOptions& options, int index);
 
 // x y z float, [nx ny nz float,] red green blue uchar, label uchar, garment uchar[, surface
-// uchar]; no faces. Normals and surface only when the scan has them (household scans).
+// uchar][, structure uchar]; no faces. Normals and surface only when the scan has them
+// (household scans), structure only for garments with structure (StructureKind codes).
 PlyMesh ToPlyMesh(const Scan& scan);
 
 // dataset.json text for the generated scans (deterministic: no times, no host names).
