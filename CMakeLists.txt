@@ -43,9 +43,11 @@ function(ironkit_add_module name)
 endfunction()
 
 # Layers (dependencies point one way):
-#   core -> io -> perception -> eval ; synth, control, render beside, never below.
+#   core -> io -> perception -> eval ; synth, control, render beside, never below;
+#   fusion (core + io) beside perception.
 add_subdirectory(src/core)
 add_subdirectory(src/io)
+add_subdirectory(src/fusion)
 add_subdirectory(src/perception)
 add_subdirectory(src/synth)
 add_subdirectory(src/control)

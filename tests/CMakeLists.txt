@@ -25,6 +25,12 @@ ironkit_module_tests(cli ironkit_io nlohmann_json::nlohmann_json)
 if(TARGET ironkit_synth)
   ironkit_module_tests(synth ironkit_synth ironkit_io)
 endif()
+if(TARGET ironkit_synth)
+  ironkit_module_tests(fusion ironkit_fusion ironkit_synth ironkit_io)
+  if(TARGET ironkit_fusion_tests)
+    target_compile_definitions(ironkit_fusion_tests PRIVATE IRONKIT_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/fusion_tests")
+  endif()
+endif()
 if(TARGET ironkit_eval)
   ironkit_module_tests(eval ironkit_eval ironkit_io)
 endif()
@@ -55,6 +61,11 @@ if(TARGET ironkit_synth)
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/walkthrough_test.sh $<TARGET_FILE:ironkit>
       $<TARGET_FILE:write_frames> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/walkthrough)
   set_tests_properties(walkthrough PROPERTIES TIMEOUT 600)
+  # The README's fuse walkthrough (synth --sequence -> fuse -> perceive -> label -> eval).
+  add_test(NAME fuse_walkthrough
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuse_walkthrough_test.sh $<TARGET_FILE:ironkit>
+      ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuse_walkthrough)
+  set_tests_properties(fuse_walkthrough PROPERTIES TIMEOUT 1200)
 endif()
 
 # Robustness corpus (issue 13): small bad files generated at test time by

@@ -1,7 +1,7 @@
 # The one binary: main.cc dispatches to cmd_<name>.cc, one file per subcommand.
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(ironkit ${CLI_SOURCES})
-target_link_libraries(ironkit PRIVATE ironkit_warnings ironkit_core ironkit_io ironkit_perception
+target_link_libraries(ironkit PRIVATE ironkit_warnings ironkit_core ironkit_io ironkit_fusion ironkit_perception
   nlohmann_json::nlohmann_json CLI11::CLI11)
 # --as-needed: no library the executable does not call into is mapped at start (issue 15).
 target_link_options(ironkit PRIVATE LINKER:--as-needed)

@@ -16,6 +16,7 @@
 #include "io/image_io.h"
 #include "io/scan_io.h"
 #include "synth/dataset.h"
+#include "synth/sequence.h"
 
 namespace ironkit::cli {
 namespace {
@@ -80,6 +81,66 @@ void WriteFrames(const synth::DatasetOptions& options, const std::string& dir, b
   WriteText((fs::path(dir) / "dataset.json").string(), synth::FramesDatasetJson(options, frames));
 }
 
+// A TUM RGB-D style sequence of scene `options.first` (rgb/, depth/ at 5000 per metre, rgb.txt,
+// depth.txt, associations.txt, groundtruth.txt), its intrinsics.json and the true surface.ply.
+void WriteSequence(const synth::DatasetOptions& options, const synth::SequenceOptions& seq, const std::string& dir,
+                   bool quiet) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const char* sub : {"", "rgb", "depth"}) {
+    fs::create_directories(fs::path(dir) / sub, ec);
+    if (ec) throw FileError(dir, "cannot create directory: " + ec.message());
+  }
+  const synth::GeneratedFrame g = synth::GenerateFrame(options, options.first);  // the scene
+  const synth::ScannerOptions scanner = options.Scanner();
+  std::string rgb_txt = "# color images (ironkit synth --sequence)\n# timestamp filename\n";
+  std::string depth_txt = "# depth maps, 16-bit, 5000 per metre (ironkit synth --sequence)\n# timestamp filename\n";
+  std::string assoc, gt = "# ground truth trajectory, world = the scan frame (ironkit synth --sequence)\n"
+                          "# timestamp tx ty tz qx qy qz qw\n";
+  char name[64];
+  const synth::SequenceTruth truth = synth::SimulateSequence(g.scene, scanner, seq, [&](int k, const synth::RgbdFrame& f) {
+    std::snprintf(name, sizeof name, "%.6f", k / seq.frame_rate);
+    const int w = f.intrinsics.width, h = f.intrinsics.height;
+    cv::Mat depth(h, w, CV_16UC1), bgr(h, w, CV_8UC3);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        depth.at<std::uint16_t>(v, u) =
+            static_cast<std::uint16_t>(std::clamp(std::round(f.depth[f.Index(u, v)] * 5000.0), 0.0, 65535.0));
+        const Rgb& c = f.color[f.Index(u, v)];
+        bgr.at<cv::Vec3b>(v, u) = cv::Vec3b(c[2], c[1], c[0]);
+      }
+    WriteImage((fs::path(dir) / "depth" / (std::string(name) + ".png")).string(), depth);
+    WriteImage((fs::path(dir) / "rgb" / (std::string(name) + ".png")).string(), bgr);
+    rgb_txt += std::string(name) + " rgb/" + name + ".png\n";
+    depth_txt += std::string(name) + " depth/" + name + ".png\n";
+    assoc += std::string(name) + " rgb/" + name + ".png " + name + " depth/" + name + ".png\n";
+    log::Progress("[synth] sequence frame " + std::to_string(k + 1) + " " + name);
+  });
+  for (std::size_t k = 0; k < truth.scan_from_camera.size(); ++k) {
+    const Eigen::Isometry3d& T = truth.scan_from_camera[k];
+    const Eigen::Quaterniond q(T.rotation());
+    char line[256];
+    std::snprintf(line, sizeof line, "%.6f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", k / seq.frame_rate, T.translation().x(),
+                  T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w());
+    gt += line;
+  }
+  WriteText((fs::path(dir) / "rgb.txt").string(), rgb_txt);
+  WriteText((fs::path(dir) / "depth.txt").string(), depth_txt);
+  WriteText((fs::path(dir) / "associations.txt").string(), assoc);
+  WriteText((fs::path(dir) / "groundtruth.txt").string(), gt);
+  const synth::CameraIntrinsics& K = scanner.intrinsics;
+  char json[512];
+  std::snprintf(json, sizeof json,
+                "{\"fx\": %.6f, \"fy\": %.6f, \"cx\": %.6f, \"cy\": %.6f, \"width\": %d, \"height\": %d, "
+                "\"depth_scale\": 0.0002}\n",
+                K.fx, K.fy, K.cx, K.cy, K.width, K.height);
+  WriteText((fs::path(dir) / "intrinsics.json").string(), json);
+  WritePly((fs::path(dir) / "surface.ply").string(), truth.surface, true);
+  if (!quiet)
+    std::printf("%s: %zu frames of scene %d (%s), groundtruth.txt, surface.ply (%zu true-surface points)\n", dir.c_str(),
+                truth.scan_from_camera.size(), options.first, g.name.c_str(), truth.surface.points.size());
+}
+
 }  // namespace
 
 int RunSynth(int argc, char** argv) {
@@ -101,12 +162,14 @@ int RunSynth(int argc, char** argv) {
       "exports without up axis, without colour, with normals; vertex property surface).\n"
       "--export frames writes single organised RGB-D frames instead (NAME.depth.png 16-bit mm,\n"
       "NAME.color.png, NAME.intrinsics.json, NAME.labels.png and NAME.garment.png masks 0/255).\n"
+      "--sequence DIR also writes an RGB-D sequence of the first scene for `ironkit fuse`.\n"
       "Exit: 0 done, 1 error, 2 usage.",
       "ironkit synth"};
   std::string outdir;
   synth::DatasetOptions options;
   bool quiet = false, progress = false, frame_ply = false;
-  std::string export_kind = "mesh";
+  std::string export_kind = "mesh", sequence_dir;
+  synth::SequenceOptions sequence;
   app.add_option("OUTDIR", outdir, "output directory (created)")->required();
   app.add_option("--preset", options.preset, "paper10, tune, mixed, hard, dense, room, household")
       ->capture_default_str();
@@ -130,6 +193,13 @@ int RunSynth(int argc, char** argv) {
   app.add_flag("--frame-ply", frame_ply,
                "with frames: also OUTDIR[/frames]/clouds/NAME.ply, the organised camera-frame cloud "
                "(NaN where no reading) with label, garment and surface");
+  app.add_option("--sequence", sequence_dir,
+                 "also write a TUM RGB-D style sequence of the first scene in DIR (rgb/, depth/ at 5000 per metre, "
+                 "rgb.txt, depth.txt, associations.txt, groundtruth.txt, intrinsics.json, surface.ply: the true "
+                 "surface) for `ironkit fuse`");
+  app.add_option("--sequence-pan-steps", sequence.pan_steps, "sequence frames per tilt row (3 rows)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   app.add_option("--threads", options.threads, "worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
@@ -147,6 +217,7 @@ int RunSynth(int argc, char** argv) {
 
   const int count = options.ResolvedCount();
   Timer total;
+  if (!sequence_dir.empty()) WriteSequence(options, sequence, sequence_dir, quiet);
   if (export_kind != "mesh") {
     const std::string dir = export_kind == "both" ? (std::filesystem::path(outdir) / "frames").string() : outdir;
     WriteFrames(options, dir, frame_ply, quiet);

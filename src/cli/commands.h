@@ -13,5 +13,6 @@ int RunBench(int argc, char** argv);
 int RunDescriptor(int argc, char** argv);
 int RunLabel(int argc, char** argv);
 int RunDataset(int argc, char** argv);
+int RunFuse(int argc, char** argv);
 
 }  // namespace ironkit::cli

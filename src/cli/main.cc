@@ -28,6 +28,7 @@ const Command kCommands[] = {
     {"descriptor", ironkit::cli::RunDescriptor, "write a per-vertex descriptor as raw float32"},
     {"label", ironkit::cli::RunLabel, "write a labelling page for a scan; import a saved mask"},
     {"dataset", ironkit::cli::RunDataset, "check a dataset folder; write a dataset.json skeleton"},
+    {"fuse", ironkit::cli::RunFuse, "fuse an RGB-D sequence into a coloured mesh (KinectFusion, CPU)"},
 };
 
 void PrintUsage(std::FILE* out) {

@@ -4,7 +4,7 @@
 # so that Python takes its options and reads scans and depth frames the same way as `ironkit perceive`.
 add_library(ironkit_python MODULE ironkit_module.cc ${PROJECT_SOURCE_DIR}/src/cli/perceive_output.cc
   ${PROJECT_SOURCE_DIR}/src/cli/scan_input.cc)
-target_link_libraries(ironkit_python PRIVATE pybind11::module ironkit_core ironkit_io ironkit_perception
+target_link_libraries(ironkit_python PRIVATE pybind11::module ironkit_core ironkit_io ironkit_fusion ironkit_perception
   ironkit_eval nlohmann_json::nlohmann_json CLI11::CLI11 ironkit_warnings)
 set_target_properties(ironkit_python PROPERTIES
   OUTPUT_NAME ironkit

@@ -4,6 +4,8 @@
 //            robot_from_scan=None, threads=0) -> dict (the same run as `ironkit perceive`)
 //   normals(points, radius=0.02, threads=0), wild(points, normals, radius=0.03, threads=0)
 //   jsi(labels, detection) -> dict (paper eq. 9)
+//   fuse(sequence, output=None, poses=None, intrinsics=None, voxel=..., ...) -> dict
+//            (the same run as `ironkit fuse`)
 // Errors raise ironkit.Error / ironkit.FileError with the CLI's one-line messages. Long calls
 // release the GIL.
 #include <pybind11/numpy.h>
@@ -22,6 +24,7 @@
 #include "core/check.h"
 #include "eval/dataset.h"
 #include "eval/metrics.h"
+#include "fusion/fuse.h"
 #include "io/scan_io.h"
 #include "perception/detectors.h"
 #include "perception/normals.h"
@@ -236,6 +239,69 @@ py::object Optional(const std::optional<double>& v) { return v ? py::object(py::
 
 }  // namespace
 
+// ironkit.fuse: `ironkit fuse` as a function (mesh arrays back; files only when asked).
+py::dict Fuse(const std::string& sequence_path, const std::string& output, const std::string& poses_arg,
+              const std::string& intrinsics, double voxel, double truncation, double max_weight, double min_depth,
+              double max_depth, double max_memory_mb, int threads) {
+  fusion::FuseOptions options;
+  options.tsdf.voxel = voxel;
+  options.tsdf.truncation = truncation;
+  options.tsdf.max_weight = static_cast<float>(max_weight);
+  options.tsdf.min_depth = min_depth;
+  options.tsdf.max_depth = max_depth;
+  options.tsdf.max_memory_mb = max_memory_mb;
+  options.tsdf.threads = threads;
+  fusion::FuseResult res;
+  {
+    py::gil_scoped_release release;
+    options.Check();
+    fusion::SequenceOptions seq_options;
+    seq_options.intrinsics = intrinsics;
+    const fusion::RgbdSequence seq = fusion::ReadSequence(sequence_path, seq_options);
+    std::optional<std::vector<Eigen::Isometry3d>> given;
+    if (!poses_arg.empty()) {
+      std::string path = poses_arg;
+      if (path == "groundtruth") {
+        if (seq.groundtruth.empty()) throw FileError(sequence_path, "poses='groundtruth': no groundtruth.txt in the sequence");
+        path = seq.groundtruth;
+      }
+      given = fusion::PosesForFrames(seq, fusion::ReadTumPoses(path), path, seq_options.max_time_difference);
+    }
+    res = fusion::FuseSequence(seq, given, options);
+    if (!output.empty()) {
+      WritePly(output, res.mesh, true);
+      std::filesystem::path p(output);
+      p.replace_extension(".poses.txt");
+      fusion::WriteTumPoses(p.string(), res.poses);
+    }
+  }
+  const std::size_t n = res.mesh.points.size(), f = res.mesh.faces.size();
+  py::array_t<float> points({n, static_cast<std::size_t>(3)});
+  py::array_t<std::uint8_t> colors({n, static_cast<std::size_t>(3)});
+  py::array_t<std::uint32_t> faces({f, static_cast<std::size_t>(3)});
+  if (n) std::memcpy(points.mutable_data(), res.mesh.points.data(), n * 3 * sizeof(float));
+  if (n) std::memcpy(colors.mutable_data(), res.mesh.colors.data(), n * 3);
+  if (f) std::memcpy(faces.mutable_data(), res.mesh.faces.data(), f * 3 * sizeof(std::uint32_t));
+  py::array_t<double> poses({res.poses.size(), static_cast<std::size_t>(4), static_cast<std::size_t>(4)});
+  for (std::size_t k = 0; k < res.poses.size(); ++k) {
+    const Eigen::Matrix4d M = res.poses[k].world_from_camera.matrix();
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) poses.mutable_at(k, r, c) = M(r, c);
+  }
+  py::dict d;
+  d["points"] = points;
+  d["colors"] = colors;
+  d["faces"] = faces;
+  d["poses"] = poses;
+  d["frames"] = res.frames;
+  d["summary"] = res.Summary();
+  d["peak_memory_mb"] = res.peak_memory_mb;
+  d["integrate_seconds"] = res.integrate_seconds;
+  d["mesh_seconds"] = res.mesh_seconds;
+  d["track_seconds"] = res.track_seconds;
+  return d;
+}
+
 PYBIND11_MODULE(ironkit, m) {
   m.doc() = "ironkit: the WiLD wrinkle perception of Estevez et al. (IROS 2017) for Python (see the README)";
   static py::exception<ironkit::Error> error(m, "Error", PyExc_RuntimeError);
@@ -264,6 +330,17 @@ PYBIND11_MODULE(ironkit, m) {
       "dataset.json beside it): dict with points (N x 3 float32, metres), colors (N x 3 uint8 or None), "
       "normals, input_index (file vertex of each point), input_vertex_count, dropped_nonfinite, properties "
       "(per input vertex, e.g. 'label'), faces.");
+  {
+    const fusion::TsdfOptions t;
+    m.def("fuse", &Fuse, py::arg("sequence"), py::arg("output") = "", py::arg("poses") = "",
+          py::arg("intrinsics") = "", py::arg("voxel") = t.voxel, py::arg("truncation") = t.truncation,
+          py::arg("max_weight") = static_cast<double>(t.max_weight), py::arg("min_depth") = t.min_depth,
+          py::arg("max_depth") = t.max_depth, py::arg("max_memory_mb") = t.max_memory_mb, py::arg("threads") = 0,
+          "KinectFusion on the CPU, as `ironkit fuse`: a TUM-style folder or a folder of NAME.depth.png frames -> "
+          "dict with points (N x 3 float32, m), colors (N x 3 uint8), faces (F x 3 uint32), poses (frames x 4 x 4 "
+          "world_from_camera), summary, timings. poses: '' = track with ICP, 'groundtruth' or a TUM file. output: "
+          "also write the PLY and OUTPUT.poses.txt.");
+  }
   m.def("perceive", &Perceive, py::arg("scan"), py::arg("colors") = py::none(), py::arg("options") = py::none(),
         py::arg("detector") = py::none(), py::arg("up") = py::none(), py::arg("robot_from_scan") = py::none(),
         py::arg("threads") = 0,

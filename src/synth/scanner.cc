@@ -594,19 +594,29 @@ void RgbdFrameOptions::Check() const {
                        color_shift_px, "in [0, 8] px");
 }
 
+std::vector<std::pair<double, double>> ScannerSweep(const Scene& scene, const ScannerOptions& options) {
+  return SweepAngles(scene, options);
+}
+
 RgbdFrame SimulateRgbdFrame(const Scene& scene, const ScannerOptions& scanner,
                             const RgbdFrameOptions& options) {
+  const std::uint64_t seed =
+      internal::MixSeed(scene.seed, static_cast<std::uint64_t>(scene.index), options.seed + 0xF4A3Eull);
+  return SimulateRgbdFrameAt(scene, scanner, options, scene.BoardFromScan(), seed);
+}
+
+RgbdFrame SimulateRgbdFrameAt(const Scene& scene, const ScannerOptions& scanner, const RgbdFrameOptions& options,
+                              const Eigen::Isometry3d& board_from_camera, std::uint64_t seed,
+                              std::vector<Eigen::Vector3f>* normals_board) {
   scanner.Check();
   options.Check();
   RgbdFrame out;
   out.intrinsics = scanner.intrinsics;
-  out.board_from_camera = scene.BoardFromScan();
+  out.board_from_camera = board_from_camera;
   const std::vector<Triangle> tris = BuildMesh(scene);
   DepthFrame f;
   std::vector<Eigen::Vector3f> normals;
   Rasterise(scene, tris, out.board_from_camera, scanner, &f, &normals);
-  const std::uint64_t seed =
-      internal::MixSeed(scene.seed, static_cast<std::uint64_t>(scene.index), options.seed + 0xF4A3Eull);
   AddSensorEffects(scanner, seed, &f);
   out.depth = std::move(f.depth);
   out.true_depth = std::move(f.true_depth);
@@ -637,6 +647,7 @@ RgbdFrame SimulateRgbdFrame(const Scene& scene, const ScannerOptions& scanner,
     for (int u = 0; u < W; ++u)
       out.color[static_cast<std::size_t>(v) * W + u] =
           rendered[static_cast<std::size_t>(v) * W + std::min(W - 1, u + options.color_shift_px)];
+  if (normals_board) *normals_board = std::move(normals);
   return out;
 }
 

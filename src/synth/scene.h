@@ -396,6 +396,13 @@ struct RgbdFrameOptions {
 // frame as the fused scan of the scene) with `scanner`'s noise and structured-light effects.
 RgbdFrame SimulateRgbdFrame(const Scene& scene, const ScannerOptions& scanner,
                             const RgbdFrameOptions& options = {});
+// The same from any camera pose with its own noise seed (frames of a sequence: synth
+// --sequence); normals_board (optional): the true surface normal per pixel, board frame.
+RgbdFrame SimulateRgbdFrameAt(const Scene& scene, const ScannerOptions& scanner, const RgbdFrameOptions& options,
+                              const Eigen::Isometry3d& board_from_camera, std::uint64_t seed,
+                              std::vector<Eigen::Vector3f>* normals_board = nullptr);
+// The scanner's (pan, tilt) sweep in degrees, serpentine: SimulateKinfu's frames, in order.
+std::vector<std::pair<double, double>> ScannerSweep(const Scene& scene, const ScannerOptions& options);
 
 struct KinfuResult {
   Scan scan;                          // scan (camera) frame, "label" and "garment" properties
