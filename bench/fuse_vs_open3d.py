@@ -58,7 +58,7 @@ def main():
         t0 = time.time()
         r = subprocess.run([args.ironkit, "fuse", seq, "-o", out, "--poses", "groundtruth", "--voxel", str(args.voxel),
                             "--truncation", str(args.truncation), "--max-depth", str(args.max_depth),
-                            "--threads", str(args.threads), "-q"], capture_output=True, text=True)
+                            "--threads", str(args.threads)], capture_output=True, text=True)
         wall = time.time() - t0
         if r.returncode != 0:
             print(r.stdout, r.stderr, file=sys.stderr)

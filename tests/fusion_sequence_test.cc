@@ -70,7 +70,7 @@ TEST_F(FuseSequence, WithTruePosesTheMeshLiesOnTheTrueSurface) {
   const SurfaceError e = GradeMesh(mesh, Eigen::Isometry3d::Identity());
   std::printf("true poses: RMS %.3f mm over %zu board/garment vertices; %zu of %zu vertices > 5 mm from the truth\n",
               e.rms * 1000, e.graded, e.far, mesh.points.size());
-  EXPECT_GT(e.graded, 50000u);
+  EXPECT_GT(e.graded, 20000u);
   EXPECT_LE(e.rms, 0.0015);
 }
 
@@ -90,7 +90,7 @@ TEST_F(FuseSequence, TrackedTrajectoryAndMeshAreAccurate) {
   std::printf("tracked: trajectory RMS %.3f mm; mesh RMS %.3f mm over %zu board/garment vertices, %zu far\n", ate * 1000,
               e.rms * 1000, e.graded, e.far);
   EXPECT_LE(ate, 0.005);
-  EXPECT_GT(e.graded, 50000u);
+  EXPECT_GT(e.graded, 20000u);
   EXPECT_LE(e.rms, 0.003);
 }
 

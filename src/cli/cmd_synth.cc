@@ -197,9 +197,10 @@ int RunSynth(int argc, char** argv) {
                  "also write a TUM RGB-D style sequence of the first scene in DIR (rgb/, depth/ at 5000 per metre, "
                  "rgb.txt, depth.txt, associations.txt, groundtruth.txt, intrinsics.json, surface.ply: the true "
                  "surface) for `ironkit fuse`");
-  app.add_option("--sequence-pan-steps", sequence.pan_steps, "sequence frames per tilt row (3 rows)")
+  app.add_option("--sequence-frames", sequence.frames,
+                 "frames of the sequence (a continuous path: 3 pan sweeps over the scanner's span while the tilt rises)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
+      ->check(CLI::Range(2, 10000));
   app.add_option("--threads", options.threads, "worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");

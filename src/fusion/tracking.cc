@@ -143,7 +143,8 @@ Normal6 Accumulate(const Level& L, const Eigen::Isometry3d& T, const Eigen::Isom
     sum.inliers += p.inliers;
     sum.valid += p.valid;
   }
-  sum.A = sum.A.selfadjointView<Eigen::Upper>();
+  const Eigen::Matrix<double, 6, 6> full = sum.A.selfadjointView<Eigen::Upper>();
+  sum.A = full;
   return sum;
 }
 }  // namespace

@@ -13,8 +13,8 @@
 namespace ironkit::synth {
 
 void SequenceOptions::Check() const {
-  IRONKIT_CHECK_OPTION(pan_steps >= 1 && pan_steps <= 1000, "SequenceOptions.pan_steps", pan_steps, "in [1, 1000]");
-  IRONKIT_CHECK_OPTION(tilt_steps >= 1 && tilt_steps <= 100, "SequenceOptions.tilt_steps", tilt_steps, "in [1, 100]");
+  IRONKIT_CHECK_OPTION(frames >= 2 && frames <= 10000, "SequenceOptions.frames", frames, "in [2, 10000]");
+  IRONKIT_CHECK_OPTION(passes >= 1 && passes <= 100, "SequenceOptions.passes", passes, "in [1, 100]");
   IRONKIT_CHECK_OPTION(frame_rate > 0, "SequenceOptions.frame_rate", frame_rate, "> 0 Hz");
   IRONKIT_CHECK_OPTION(surface_spacing >= 0.0005 && surface_spacing <= 0.05, "SequenceOptions.surface_spacing",
                        surface_spacing, "in [0.0005, 0.05] m");
@@ -23,13 +23,18 @@ void SequenceOptions::Check() const {
 SequenceTruth SimulateSequence(const Scene& scene, const ScannerOptions& scanner_in, const SequenceOptions& o,
                                const std::function<void(int, const RgbdFrame&)>& each) {
   o.Check();
-  ScannerOptions scanner = scanner_in;
-  scanner.pan_steps = o.pan_steps;
-  scanner.tilt_steps = o.tilt_steps;
+  const ScannerOptions& scanner = scanner_in;
   scanner.Check();
   RgbdFrameOptions frame_options;
   frame_options.color_shift_px = o.color_shift_px;
-  const auto angles = ScannerSweep(scene, scanner);
+  std::vector<std::pair<double, double>> angles;  // (pan, tilt) in degrees
+  for (int k = 0; k < o.frames; ++k) {
+    const double s = static_cast<double>(k) / (o.frames - 1);
+    const double phase = std::fmod(s * o.passes, 2.0);  // 0..2: there and back
+    const double sweep = phase <= 1.0 ? phase : 2.0 - phase;
+    angles.emplace_back(scene.head.pan0_deg + scanner.pan_span_deg * (sweep - 0.5),
+                        scene.head.tilt0_deg + scanner.tilt_span_deg * (s - 0.5));
+  }
   const int n = static_cast<int>(angles.size()), threads = ResolveThreads(scanner.threads);
   const Eigen::Isometry3d scan_from_board = scene.BoardFromScan().inverse();
   const std::uint64_t base = internal::MixSeed(scene.seed, static_cast<std::uint64_t>(scene.index), o.seed + 0x5E0ull);

@@ -14,10 +14,12 @@
 namespace ironkit::synth {
 
 struct SequenceOptions {
-  // 20 x 3 = 60 frames over the scanner's pan / tilt spans (the scan uses 7 x 3): about 1.3
-  // degrees of pan between frames, a head moving slowly while KinectFusion integrates.
-  int pan_steps = 20;
-  int tilt_steps = 3;
+  // A continuous path over the scanner's pan / tilt spans: `passes` pan sweeps (back and
+  // forth) while the tilt rises steadily, so consecutive frames are close as at 30 Hz (60
+  // frames, 3 passes: 1.2 degrees of pan and 0.17 of tilt apart). The scan's serpentine
+  // (7 x 3) jumps half the tilt span between rows, which no frame-to-frame tracker should need.
+  int frames = 60;
+  int passes = 3;
   double frame_rate = 30;         // Hz, timestamps k / frame_rate
   double surface_spacing = 0.002;  // m, grid of the true-surface samples
   int color_shift_px = 1;          // as RgbdFrameOptions (colour bleeding)
