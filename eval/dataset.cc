@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/check.h"
+#include "core/text.h"
 #include "io/depth_frame.h"
 #include "io/image_io.h"
 #include "perception/grid.h"
@@ -33,12 +34,21 @@ bool IsScanFile(const fs::path& p) {
 
 // dataset.json "intrinsics" (a file relative to the dataset folder, or "default") and
 // "depth_scale", for depth frames.
-void ReadFrameKeys(const json& j, const fs::path& root, DepthFrameOptions& frame) {
+// @throws FileError naming the manifest (a wrong type or a depth scale out of range).
+void ReadFrameKeys(const json& j, const fs::path& root, DepthFrameOptions& frame, const std::string& manifest) {
   if (j.contains("intrinsics")) {
+    if (!j["intrinsics"].is_string())
+      throw FileError(manifest, "\"intrinsics\" must be a file name or \"default\", got " + j["intrinsics"].dump());
     const std::string k = j["intrinsics"].get<std::string>();
     frame.intrinsics = k == "default" || fs::path(k).is_absolute() ? k : (root / k).string();
   }
-  if (j.contains("depth_scale")) frame.depth_scale = j["depth_scale"].get<double>();
+  if (j.contains("depth_scale")) {
+    const json& d = j["depth_scale"];
+    if (!d.is_number() || !std::isfinite(d.get<double>()) || d.get<double>() < 0)
+      throw FileError(manifest, "\"depth_scale\" must be a finite number >= 0 (metres per depth unit; 0 = the "
+                                "intrinsics'), got " + d.dump());
+    frame.depth_scale = d.get<double>();
+  }
 }
 
 Eigen::Vector3d ParseUp(const json& j, const std::string& file) {
@@ -81,7 +91,13 @@ Dataset ReadDataset(const std::string& path) {
   if (fs::is_directory(path, ec)) {
     ds.root = path;
     for (const auto& entry : fs::directory_iterator(path, ec)) {
-      if (entry.is_regular_file() && IsScanFile(entry.path())) {
+      // A scan-named entry whose status cannot be read (a symlink loop) is listed, so that
+      // reading it is that scan's error and the other scans are still checked and evaluated;
+      // a dangling symlink or a folder is not a scan file.
+      std::error_code entry_ec;
+      const bool regular = entry.is_regular_file(entry_ec);
+      const bool unreadable = entry_ec && entry_ec != std::errc::no_such_file_or_directory;
+      if ((regular || unreadable) && IsScanFile(entry.path())) {
         DatasetScan s;
         s.name = ScanName(entry.path().string());
         s.path = entry.path().string();
@@ -116,21 +132,24 @@ Dataset ReadDataset(const std::string& path) {
       ds.robot_from_scan = IsometryFromJson(j["robot_from_scan"]);
     if (j.contains("label_field")) ds.label_field = j["label_field"].get<std::string>();
     const fs::path root(ds.root.empty() ? "." : ds.root);
-    ReadFrameKeys(j, root, ds.frame);
+    ReadFrameKeys(j, root, ds.frame, manifest);
     for (DatasetScan& s : ds.scans) s.frame = ds.frame;
     if (j.contains("scans")) {
       const json& scans = j["scans"];
       auto match = [&](const std::string& key, const json& meta) {
         for (DatasetScan& s : ds.scans) {
           const fs::path p(s.path);
-          if (key != p.filename().string() && key != s.name) continue;
+          // dataset init writes names that are not UTF-8 with \xHH escapes (core/text.h)
+          if (key != p.filename().string() && key != s.name && key != EscapeInvalidUtf8(p.filename().string()) &&
+              key != EscapeInvalidUtf8(s.name))
+            continue;
           s.metadata_json = meta.dump();
           if (!meta.is_object()) continue;
           if (meta.contains("up")) s.up = ParseUp(meta["up"], manifest);
           else if (meta.contains("up_axis")) s.up = ParseUp(meta["up_axis"], manifest);
           if (meta.contains("robot_from_scan"))
             s.robot_from_scan = IsometryFromJson(meta["robot_from_scan"]);
-          ReadFrameKeys(meta, root, s.frame);
+          ReadFrameKeys(meta, root, s.frame, manifest);
         }
       };
       if (scans.is_array()) {
@@ -229,6 +248,37 @@ ImageGrid ReadGridJson(const std::string& path) {
 
 }  // namespace
 
+namespace {
+
+// A depth frame's per-pixel mask: pixel (u, v) is input vertex v * width + u.
+Labels FrameMaskLabels(const Scan& scan, const std::string& png) {
+  Labels labels;
+  labels.source = "png-frame:" + fs::path(png).filename().string();
+  cv::Mat mask;
+  try {
+    mask = ReadImage(png, /*color=*/false);
+  } catch (const Error& e) {
+    labels.status = LabelStatus::kUnreadable;
+    labels.message = e.what();
+    return labels;
+  }
+  if (static_cast<std::size_t>(mask.cols) * mask.rows != scan.input_vertex_count) {
+    labels.status = LabelStatus::kWrongLength;
+    labels.message = png + ": a per-pixel frame mask of " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) +
+                     " px but the frame has " + std::to_string(scan.input_vertex_count) +
+                     " pixels (a top-view mask needs its NAME.result.json beside it)";
+    return labels;
+  }
+  labels.per_vertex.assign(scan.input_vertex_count, 0);
+  for (int v = 0; v < mask.rows; ++v)
+    for (int u = 0; u < mask.cols; ++u)
+      if (mask.at<std::uint8_t>(v, u) != 0) labels.per_vertex[static_cast<std::size_t>(v) * mask.cols + u] = 1;
+  labels.status = LabelStatus::kOk;
+  return labels;
+}
+
+}  // namespace
+
 Labels LabelsFromMask(const Scan& scan, const std::string& png, const std::string& grid_json,
                       const LabelOptions& options) {
   Labels labels;
@@ -293,6 +343,10 @@ Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions
     labels.status = LabelStatus::kOk;
     return labels;
   }
+  // One file name, two layouts (issue 27): beside a depth frame without NAME.result.json,
+  // NAME.labels.png is the per-pixel mask of the frame (`synth --export frames`); else a top-view
+  // mask over the grid recorded in NAME.result.json (`ironkit label`).
+  if (fs::exists(png, ec) && IsDepthFrameFile(entry.path) && !fs::exists(grid, ec)) return FrameMaskLabels(scan, png);
   if (fs::exists(png, ec)) return LabelsFromMask(scan, png, grid, options);
   if (const std::vector<double>* prop = scan.property(options.field)) {
     labels.source = "property:" + options.field;

@@ -72,8 +72,9 @@ struct Labels {
   std::size_t count() const;
 };
 
-// Order: NAME.labels.txt, then NAME.labels.png (+ NAME.result.json), then the vertex
-// property `options.field`. Never throws for a bad label file: that is a status.
+// Order: NAME.labels.txt, then NAME.labels.png (+ NAME.result.json: a top-view mask; beside a
+// depth frame without NAME.result.json: the frame's per-pixel mask, as `synth --export frames`
+// writes it), then the vertex property `options.field`. Never throws for a bad label file: that is a status.
 Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions& options);
 
 // A PNG mask over the top-view grid recorded in grid_json (a result.json, or any JSON with a

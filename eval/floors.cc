@@ -1,6 +1,7 @@
 #include "eval/floors.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,8 @@ std::string F4(double v) {
 }  // namespace
 
 Floors ReadFloors(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw FileError(path, "is a directory, not a floors JSON file");
   std::ifstream in(path);
   if (!in) throw FileError(path, "cannot open (missing or unreadable)");
   json j;

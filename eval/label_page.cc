@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/check.h"
+#include "core/text.h"
 
 namespace ironkit::eval {
 
@@ -314,7 +315,7 @@ Promise.all([loadImage(CONFIG.layers.top), loadImage(CONFIG.layers.relief), load
 }  // namespace
 
 std::string LabelPageHtml(const LabelPageInput& input) {
-  nlohmann::json config = {{"name", input.name},       {"scan", input.scan},       {"detector", input.detector},
+  nlohmann::json config = {{"name", EscapeInvalidUtf8(input.name)}, {"scan", EscapeInvalidUtf8(input.scan)},       {"detector", input.detector},
                            {"cols", input.cols},       {"rows", input.rows},       {"pixel_size", input.pixel_size}};
   config["layers"] = {{"top", "data:image/png;base64," + Base64File(input.top_png)},
                       {"relief", "data:image/png;base64," + Base64File(input.relief_png)},

@@ -23,6 +23,13 @@ using nlohmann::json;
 
 namespace {
 
+// nlohmann's message without its "[json.exception.type_error.302] " prefix.
+std::string JsonProblem(const json::exception& e) {
+  const std::string what = e.what();
+  const std::size_t end = what.rfind("] ", what.find(' ') == std::string::npos ? 0 : what.find(' '));
+  return what.rfind("[json.exception.", 0) == 0 && end != std::string::npos ? what.substr(end + 2) : what;
+}
+
 std::uint64_t Fnv1a64(const char* data, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
   for (std::size_t i = 0; i < n; ++i) {
     h ^= static_cast<unsigned char>(data[i]);
@@ -226,16 +233,29 @@ ScanEval ScanEvalFromJson(const json& j, const DatasetScan& entry, const std::st
       s.descriptors[it.key()] = std::move(d);
     }
   } catch (const json::exception& e) {
-    throw Error("results log line of scan '" + entry.name + "': " + e.what());
+    throw Error("the record of scan '" + entry.name + "' is damaged: " + JsonProblem(e));
   }
   return s;
 }
 
+ScanEval ScanEvalFromLog(const ResultsLog& log, const DatasetScan& entry, const std::string& out_dir) {
+  const auto line = log.scan_lines.find(entry.name);
+  const std::string where = log.path + (line == log.scan_lines.end() ? "" : ":" + std::to_string(line->second));
+  try {
+    return ScanEvalFromJson(log.scans.at(entry.name), entry, out_dir);
+  } catch (const Error& e) {
+    throw FileError(where, e.what());
+  }
+}
+
 ResultsLog ReadResultsLog(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw FileError(path, "is a directory, not a results log");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path, "cannot open the results log");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ResultsLog log;
+  log.path = path;
   std::size_t pos = 0;
   int line_no = 0;
   while (pos < text.size()) {
@@ -262,6 +282,7 @@ ResultsLog ReadResultsLog(const std::string& path) {
       if (!j.contains("scan") || !j["scan"].is_string())
         throw FileError(path, "line " + std::to_string(line_no) + ": scan record without a name");
       log.scans[j["scan"].get<std::string>()] = j;
+      log.scan_lines[j["scan"].get<std::string>()] = line_no;
     } else if (kind == "done") {
       log.complete = true;
     } else {
@@ -271,6 +292,8 @@ ResultsLog ReadResultsLog(const std::string& path) {
     log.good_bytes = pos;
   }
   if (log.headers.empty()) throw FileError(path, "no header line (not an ironkit results log?)");
+  for (const char* key : {"fingerprint", "dataset_path", "descriptors"})
+    if (!log.header().contains(key)) throw FileError(path, std::string("header line without \"") + key + "\"");
   return log;
 }
 
@@ -379,10 +402,11 @@ MergedRun MergeShardLogs(const std::string& out_dir, const std::string& folder) 
                          " times (" + names + ")");
     }
   }
+  // One line that starts with what is wrong (issue 27); several problems are joined by "; ".
   auto fail = [&] {
-    std::string msg = "cannot merge " + dir.string() + ":";
-    for (const std::string& p : problems) msg += "\n  " + p;
-    throw Error(msg);
+    std::string msg = "cannot merge: ";
+    for (std::size_t i = 0; i < problems.size(); ++i) msg += (i ? "; " : "") + problems[i];
+    throw FileError(dir.string(), msg);
   };
   if (!problems.empty()) fail();
 
@@ -421,7 +445,7 @@ MergedRun MergeShardLogs(const std::string& out_dir, const std::string& folder) 
     const std::string& file = owner.at(e.name);
     for (const Shard& s : shards)
       if (fs::path(s.file).filename().string() == file)
-        merged.eval.scans.push_back(ScanEvalFromJson(s.log.scans.at(e.name), e, out_dir));
+        merged.eval.scans.push_back(ScanEvalFromLog(s.log, e, out_dir));
   }
   merged.eval.summary = Summarize(merged.eval.scans, merged.eval.descriptors);
   return merged;

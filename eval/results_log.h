@@ -54,10 +54,14 @@ struct ResultsLog {
   bool complete = false;        // a "done" line follows the last header
   std::size_t good_bytes = 0;   // length of the file up to its last complete line
   std::vector<std::string> warnings;  // e.g. a cut last line (the scan in flight when killed)
+  std::string path;                   // the file read
+  std::map<std::string, int> scan_lines;  // scan name -> line number of its (last) record
   const nlohmann::json& header() const { return headers.back(); }
 };
 // @throws FileError when unreadable, malformed before the last line, or without a header.
 ResultsLog ReadResultsLog(const std::string& path);
+// ScanEvalFromJson of entry's record in `log`. @throws FileError "LOG:LINE: problem".
+ScanEval ScanEvalFromLog(const ResultsLog& log, const DatasetScan& entry, const std::string& out_dir);
 
 // Appends lines, each written whole and synced to disk before returning.
 class ResultsLogWriter {

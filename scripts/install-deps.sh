@@ -7,6 +7,7 @@ PACKAGES=(
   libpcl-dev libvtk9-dev libeigen3-dev libflann-dev
   libopencv-dev libopencv-contrib-dev
   libopenimageio-dev openimageio-tools
+  libpng-dev   # PNG reading with our own error handlers (src/io/png_read.cc)
   libosmesa6-dev libglew-dev
   liborocos-kdl-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -13,6 +14,7 @@
 #include "cli/commands.h"
 #include "cli/scan_input.h"
 #include "core/check.h"
+#include "core/text.h"
 #include "eval/dataset.h"
 #include "io/scan_io.h"
 #include "perception/plane.h"
@@ -75,8 +77,9 @@ int Check(const std::string& dir, const DepthFrameOptions& frame, bool quiet) {
     Scan scan;
     try {
       scan = ReadScan(entry.path, entry.frame);
-    } catch (const Error& e) {
-      problem(std::string(e.what()));
+    } catch (const std::exception& e) {  // ironkit's errors, and std::filesystem's (a symlink loop)
+      const std::string what = e.what();
+      problem(what.rfind(entry.path, 0) == 0 ? what : entry.path + ": " + what);
       continue;
     }
     eval::LabelOptions label_options;
@@ -130,10 +133,22 @@ int Init(const std::string& dir, std::vector<std::string> scans, const DepthFram
     for (const auto& e : fs::directory_iterator(dir)) {
       const std::string p = e.path().string();
       const std::string ext = e.path().extension().string();
-      if (e.is_regular_file() && (ext == ".ply" || ext == ".pcd" || IsDepthFrameFile(p))) scans.push_back(p);
+      std::error_code ec;  // a symlink loop: not a regular file (is_regular_file() would throw)
+      if (e.is_regular_file(ec) && (ext == ".ply" || ext == ".pcd" || IsDepthFrameFile(p))) scans.push_back(p);
     }
     std::sort(scans.begin(), scans.end());
     if (scans.empty()) throw FileError(dir, "no scans given and none in the folder (*.ply, *.pcd, *.depth.png)");
+  }
+  // Two scans of one name would land on one file in DIR and one manifest entry: refused
+  // before anything is copied (issue 27).
+  std::map<std::string, std::string> by_name;
+  for (const std::string& given : scans) {
+    const std::string name = ScanName(given);
+    const auto [it, inserted] = by_name.emplace(name, given);
+    std::error_code ec;
+    if (!inserted && !fs::equivalent(it->second, given, ec))
+      throw FileError(given, "has the same scan name '" + EscapeInvalidUtf8(name, true) + "' as " + it->second +
+                                 ": a dataset names each scan once (rename one of them)");
   }
   json entries = json::array();
   std::vector<Eigen::Vector3d> ups;
@@ -165,7 +180,7 @@ int Init(const std::string& dir, std::vector<std::string> scans, const DepthFram
     const Eigen::Vector3d up = estimate.up;
     ups.push_back(up);
     const bool z_up = estimate.source == "z_up_prior";
-    json entry = {{"file", scan.filename().string()},
+    json entry = {{"file", EscapeInvalidUtf8(scan.filename().string())},
                   {"up_axis", Rounded(up)},
                   {"sensor", z_up ? "z-up frame: up is +z (the sensor position is not used)"
                                   : "camera frame: the sensor at the origin looks down at the board; up points toward it"},

@@ -8,6 +8,7 @@
 #include <csignal>
 #include <ctime>
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -177,6 +178,8 @@ nlohmann::json ThresholdsFileJson(const Thresholds& t, const nlohmann::json& fin
 
 // @throws FileError.
 nlohmann::json ReadJsonFile(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw FileError(path, "is a directory, not a JSON file");
   std::ifstream in(path);
   if (!in) throw FileError(path, "cannot open");
   nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
@@ -199,6 +202,11 @@ Thresholds ReadThresholdsFile(const std::string& path, nlohmann::json* fingerpri
   } catch (const nlohmann::json::exception& e) {
     throw FileError(path, std::string("bad thresholds file: ") + e.what());
   }
+  for (const auto& [name, choice] : t.choices)  // the file's own error, before EvalOptions sees it
+    if (!(std::isfinite(choice.thresholds.lower) && std::isfinite(choice.thresholds.upper) &&
+          choice.thresholds.lower < choice.thresholds.upper))
+      throw FileError(path, "thresholds of " + name + ": need finite lower < upper, got lower " +
+                                std::to_string(choice.thresholds.lower) + ", upper " + std::to_string(choice.thresholds.upper));
   return t;
 }
 
@@ -292,12 +300,47 @@ bool ResumeLog(const std::string& log_path, const nlohmann::json& fingerprint, c
   }
   for (const eval::DatasetScan& e : mine) {
     auto it = previous.scans.find(e.name);
-    if (it != previous.scans.end()) start->finished.emplace(e.name, eval::ScanEvalFromJson(it->second, e, out));
+    if (it != previous.scans.end()) start->finished.emplace(e.name, eval::ScanEvalFromLog(previous, e, out));
   }
   start->keep_bytes = previous.good_bytes;
   log::Info("--resume: " + std::to_string(start->finished.size()) + " of " + std::to_string(mine.size()) +
             " scans already in " + log_path);
   return true;
+}
+
+// A tuning record whose sweep has not one score per threshold pair of the grid.
+struct SweepMismatch : Error {
+  using Error::Error;
+};
+
+// The body of --tune-merge once the shards are merged. @throws json::exception (a header
+// without its keys), SweepMismatch naming the shard log.
+int TuneMergeThresholds(const eval::MergedRun& merged, const std::string& outdir, bool quiet) {
+  nlohmann::json fingerprint = merged.header.at("fingerprint");
+  Thresholds th;
+  th.choices = ChoicesFromJson(fingerprint.at("registered"));
+  const std::string tune = merged.header.at("tuning_split_arg").get<std::string>();
+  th.tuning_split = tune;
+  eval::SweepOptions sweep;
+  sweep.step = fingerprint.at("sweep_step").get<double>();
+  fingerprint.erase("registered");  // what remains is a one-process run's fingerprint
+  fingerprint.erase("tuning_manifest");
+  const std::vector<eval::ThresholdPair> grid = eval::SweepGrid(sweep);
+  const int count = merged.header.at("shard").at("count").get<int>();
+  for (const eval::ScanEval& scan : merged.eval.scans)
+    for (const auto& [name, d] : scan.descriptors)
+      if (scan.evaluated && d.sweep_reproduces_run && d.sweep.size() != grid.size())
+        throw SweepMismatch((fs::path(outdir) / eval::kTuneShardsFolder /
+                             (eval::ShardSpec{eval::ShardOf(scan.entry.name, count), count}.FileStem() + ".jsonl"))
+                                .string() +
+                            ": the record of scan '" + scan.entry.name + "' has " + std::to_string(d.sweep.size()) +
+                            " " + name + " sweep scores for " + std::to_string(grid.size()) + " threshold pairs");
+  ChooseFromSweeps(merged.eval.scans, merged.eval.descriptors, grid, tune, outdir, &th);
+  WriteThresholdsFile((fs::path(outdir) / "thresholds.json").string(), th, fingerprint,
+                      "ironkit eval --tune-merge " + outdir + " (" + std::to_string(merged.shard_files.size()) +
+                          " tuning shards; shard 1: " + merged.header.at("command").get<std::string>() + ")",
+                      quiet);
+  return 0;
 }
 
 // `ironkit eval --tune-merge OUT`: the thresholds of the tuning shards' logs (OUT/tune-shards),
@@ -310,21 +353,15 @@ int RunTuneMerge(const std::string& outdir, bool quiet) {
     std::fprintf(stderr, "ironkit eval --tune-merge: %s\n", e.what());
     return 1;
   }
-  nlohmann::json fingerprint = merged.header.at("fingerprint");
-  Thresholds th;
-  th.choices = ChoicesFromJson(fingerprint.at("registered"));
-  const std::string tune = merged.header.at("tuning_split_arg").get<std::string>();
-  th.tuning_split = tune;
-  eval::SweepOptions sweep;
-  sweep.step = fingerprint.at("sweep_step").get<double>();
-  fingerprint.erase("registered");  // what remains is a one-process run's fingerprint
-  fingerprint.erase("tuning_manifest");
-  ChooseFromSweeps(merged.eval.scans, merged.eval.descriptors, eval::SweepGrid(sweep), tune, outdir, &th);
-  WriteThresholdsFile((fs::path(outdir) / "thresholds.json").string(), th, fingerprint,
-                      "ironkit eval --tune-merge " + outdir + " (" + std::to_string(merged.shard_files.size()) +
-                          " tuning shards; shard 1: " + merged.header.at("command").get<std::string>() + ")",
-                      quiet);
-  return 0;
+  const std::string first_log = merged.shard_files.empty() ? outdir : merged.shard_files.front();
+  try {
+    return TuneMergeThresholds(merged, outdir, quiet);
+  } catch (const nlohmann::json::exception& e) {  // a header made by something else
+    std::fprintf(stderr, "ironkit eval --tune-merge: %s: not a tuning shard log's header: %s\n", first_log.c_str(), e.what());
+  } catch (const SweepMismatch& e) {
+    std::fprintf(stderr, "ironkit eval --tune-merge: %s\n", e.what());
+  }
+  return 1;
 }
 
 // Per-scan figure callback and the Table I charts (render module only).

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "cli/commands.h"
 #include "cli/perceive_output.h"
 #include "cli/scan_input.h"
+#include "core/text.h"
 #include "core/check.h"
 #include "eval/dataset.h"
 #include "eval/label_page.h"
@@ -50,12 +52,38 @@ std::string GridFileFor(const std::string& mask, const std::string& dir_or_file)
                                    ": give the label folder written by `ironkit label` or its NAME.result.json");
 }
 
+// The scan a result.json / grid file was made from: its "input" (a string, written with
+// EscapeInvalidUtf8: when the name as written does not exist, the \xHH escapes are turned back
+// into bytes). @throws FileError naming `file`.
+std::string InputScanOf(const json& j, const std::string& file) {
+  if (!j.is_object()) throw FileError(file, "not a JSON object (a result.json or label grid file)");
+  if (!j.contains("input") || !j["input"].is_string())
+    throw FileError(file, "\"input\" must be the path of the scan (a string), got " +
+                              (j.contains("input") ? j["input"].dump() : std::string("nothing")));
+  const std::string written = j["input"].get<std::string>();
+  std::error_code ec;
+  if (!written.empty() && fs::exists(written, ec)) return written;
+  std::string bytes;
+  for (std::size_t i = 0; i < written.size(); ++i) {
+    unsigned int b = 0;
+    if (written[i] == '\\' && i + 3 < written.size() && written[i + 1] == 'x' &&
+        std::sscanf(written.substr(i + 2, 2).c_str(), "%2x", &b) == 1 && std::isxdigit(static_cast<unsigned char>(written[i + 2])) &&
+        std::isxdigit(static_cast<unsigned char>(written[i + 3]))) {
+      bytes += static_cast<char>(b);
+      i += 3;
+    } else {
+      bytes += written[i];
+    }
+  }
+  if (written.empty() || !fs::exists(bytes, ec))
+    throw FileError(file, "its input scan '" + written + "' does not exist");
+  return bytes;
+}
+
 int Import(const std::string& mask, const std::string& input, const std::string& output) {
   const std::string grid_file = GridFileFor(mask, input);
   const json j = ReadJsonFile(grid_file);
-  const std::string scan_path = j.value("input", std::string());
-  if (scan_path.empty() || !fs::exists(scan_path))
-    throw FileError(grid_file, "its input scan '" + scan_path + "' does not exist");
+  const std::string scan_path = InputScanOf(j, grid_file);
   const Scan scan = ReadScanInput(scan_path, FrameFromResultJson(j, grid_file));
   const eval::Labels labels = eval::LabelsFromMask(scan, mask, grid_file, eval::LabelOptions{});
   if (labels.status != eval::LabelStatus::kOk) throw Error(labels.message);
@@ -119,9 +147,7 @@ int RunLabel(int argc, char** argv) {
   if (fs::is_directory(input)) {
     const std::string result_file = (fs::path(input) / "result.json").string();
     result_json = ReadJsonFile(result_file);
-    scan_path = result_json.value("input", std::string());
-    if (scan_path.empty() || !fs::exists(scan_path))
-      throw FileError(result_file, "its input scan '" + scan_path + "' does not exist");
+    scan_path = InputScanOf(result_json, result_file);
     const std::string status = result_json.value("status", std::string());
     if (status == "no_plane" || status == "no_garment") {
       std::fprintf(stderr, "ironkit label: error: %s: status %s: nothing to label\n", result_file.c_str(), status.c_str());
@@ -169,7 +195,7 @@ int RunLabel(int argc, char** argv) {
   WriteImage(out(name + ".detection.png"), det);
   {
     // The grid eval needs beside NAME.labels.png, and how to read the scan again (--import).
-    json grid_json = {{"input", fs::absolute(scan_path).lexically_normal().string()},
+    json grid_json = {{"input", EscapeInvalidUtf8(fs::absolute(scan_path).lexically_normal().string())},
                       {"detector", detector_name},
                       {"status", result_json.value("status", std::string())},
                       {"grid", ToJson(grid)}};

@@ -1,9 +1,11 @@
 #include <CLI/CLI.hpp>
 
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -13,6 +15,7 @@
 #include "cli/scan_input.h"
 #include "core/check.h"
 #include "core/log.h"
+#include "core/text.h"
 #include "core/threads.h"
 #include "core/timer.h"
 #include "eval/dataset.h"
@@ -103,15 +106,28 @@ std::vector<std::string> ReadScanList(const std::string& file) {
 }
 
 // OUTDIR subfolder of each scan: its name (ScanName: the file stem, without ".depth" for a
-// depth frame), made unique with _2, _3, ... when names repeat.
+// depth frame), made safe and unique across the whole batch before anything is written
+// (issue 27): a name of dots only ("." / ".." from "..ply" / "...ply") or empty becomes "scan",
+// a reserved name (summary.json) gets a "scan_" prefix; the first scan of a name keeps it, and
+// later ones get _2, _3, ... skipping every name another scan of the batch already has
+// (d1/x.ply d2/x.ply d3/x_2.ply -> x, x_3, x_2); bytes that are not UTF-8 are written \xHH.
 std::vector<std::string> ScanOutputDirs(const std::vector<std::string>& scans) {
-  std::vector<std::string> dirs;
-  std::map<std::string, int> seen;
+  std::vector<std::string> base, dirs(scans.size());
   for (const std::string& s : scans) {
-    std::string stem = ScanName(s);
-    if (stem.empty()) stem = "scan";
-    const int n = ++seen[stem];
-    dirs.push_back(n == 1 ? stem : stem + "_" + std::to_string(n));
+    // Bytes that are not UTF-8 as \xHH, so that the folder's name is exactly what summary.json says.
+    std::string stem = EscapeInvalidUtf8(ScanName(s), /*one_line=*/true);
+    if (stem.find_first_not_of('.') == std::string::npos) stem = "scan";
+    std::string lower = stem;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (lower == "summary.json") stem = "scan_" + stem;
+    base.push_back(stem);
+  }
+  std::set<std::string> taken;
+  for (std::size_t i = 0; i < scans.size(); ++i)
+    if (taken.insert(base[i]).second) dirs[i] = base[i];
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    for (int n = 2; dirs[i].empty(); ++n)
+      if (taken.insert(base[i] + "_" + std::to_string(n)).second) dirs[i] = base[i] + "_" + std::to_string(n);
   }
   return dirs;
 }
@@ -127,8 +143,9 @@ int WriteBatchSummary(const std::string& outdir, const std::vector<ScanOutcome>&
     ++counts[o.status];
     if (o.exit_code == 1) exit_code = 1;
     if (o.exit_code == kExitNothingToIron && exit_code == 0) exit_code = kExitNothingToIron;
-    scans.push_back({{"scan", o.scan}, {"output", o.outdir}, {"status", o.status}, {"message", o.message},
-                     {"seconds", o.seconds}});
+    // File names are bytes: JSON gets them with invalid UTF-8 written as \xHH (core/text.h).
+    scans.push_back({{"scan", EscapeInvalidUtf8(o.scan)}, {"output", EscapeInvalidUtf8(o.outdir)}, {"status", o.status},
+                     {"message", EscapeInvalidUtf8(o.message)}, {"seconds", o.seconds}});
   }
   char secs[32];
   std::snprintf(secs, sizeof secs, "%.2f", seconds);
@@ -251,13 +268,17 @@ int RunPerceive(int argc, char** argv) {
   for (std::size_t i = 0; i < scan_paths.size(); ++i) {
     const std::string prefix = "[" + std::to_string(i + 1) + "/" + std::to_string(scan_paths.size()) + "] ";
     const std::string scan_outdir = (std::filesystem::path(outdir) / dirs[i]).string();
+    // ScanOutputDirs gives one plain component: the folder lies inside OUTDIR.
+    IRONKIT_CHECK(std::filesystem::path(dirs[i]).filename() == std::filesystem::path(dirs[i]) && dirs[i] != "." &&
+                      dirs[i] != "..", "internal: scan folder '", dirs[i], "' would leave ", outdir);
     ScanOutcome outcome;
     Timer timer;
     try {
       outcome = PerceiveOne(scan_paths[i], frame, scan_outdir, options_for(scan_paths[i]), no_images, figures,
                             app.count("--figures") > 0, quiet, prefix);
     } catch (const std::exception& e) {  // this scan's error; the others carry on
-      std::fprintf(stderr, "ironkit perceive: error: %s%s\n", prefix.c_str(), e.what());
+      // One line whatever bytes the scan's name holds (a binary --from-list, a name not UTF-8).
+      std::fprintf(stderr, "ironkit perceive: error: %s%s\n", prefix.c_str(), EscapeInvalidUtf8(e.what(), true).c_str());
       outcome.status = "error";
       outcome.message = e.what();
       outcome.exit_code = 1;

@@ -1,5 +1,6 @@
 #include "cli/scan_input.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include "core/check.h"
@@ -15,7 +16,15 @@ void AddFrameOptions(CLI::App& app, DepthFrameOptions& frame) {
                  "beside the frame, or dataset.json \"intrinsics\"");
   app.add_option("--depth-scale", frame.depth_scale,
                  "depth frames: metres per depth unit (default: the intrinsics' depth_scale, else 0.001)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            // CLI::PositiveNumber lets "nan" through (nan <= 0 is false), and a NaN was then ignored.
+            double v = 0;
+            if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v) || !(v > 0))
+              return "--depth-scale '" + text + "': must be a finite number > 0 (metres per depth unit)";
+            return std::string();
+          },
+          "POSITIVE"));
 }
 
 DepthFrameOptions EffectiveFrameOptions(const std::string& path, const DepthFrameOptions& frame) {

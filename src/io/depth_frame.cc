@@ -12,6 +12,7 @@
 #include "core/check.h"
 #include "core/log.h"
 #include "io/image_io.h"
+#include "io/png_read.h"
 
 namespace ironkit {
 namespace fs = std::filesystem;
@@ -43,7 +44,8 @@ std::string StripFrameTag(const std::string& filename) {
 
 double Number(const json& j, const char* key, const std::string& file, const std::string& where) {
   if (!j.contains(key)) throw FileError(file, where + "missing field \"" + key + "\"");
-  if (!j[key].is_number()) throw FileError(file, where + "field \"" + key + "\" must be a number, got " + j[key].dump());
+  if (!j[key].is_number() || !std::isfinite(j[key].get<double>()))
+    throw FileError(file, where + "field \"" + key + "\" must be a finite number, got " + j[key].dump());
   return j[key].get<double>();
 }
 
@@ -54,32 +56,44 @@ PinholeCamera ReadCamera(const json& j, const std::string& file, const std::stri
   c.cx = Number(j, "cx", file, where);
   c.cy = Number(j, "cy", file, where);
   const double w = Number(j, "width", file, where), h = Number(j, "height", file, where);
-  if (!(c.fx > 0) || !(c.fy > 0))
-    throw FileError(file, where + "fx and fy must be > 0 (got " + std::to_string(c.fx) + ", " + std::to_string(c.fy) + ")");
   if (!(w >= 1 && h >= 1 && w == std::floor(w) && h == std::floor(h) && w <= 1e5 && h <= 1e5))
     throw FileError(file, where + "width and height must be positive integers (got " + j["width"].dump() + ", " +
                               j["height"].dump() + ")");
+  // Bounds that every real camera meets (issue 27): a focal length under a pixel or over 1e6
+  // pixels, or a principal point far outside the image, turns the frame into points at infinity
+  // or a plane too large to outline; they are errors in the file, not scenes.
+  if (!(c.fx >= 1 && c.fx <= 1e6) || !(c.fy >= 1 && c.fy <= 1e6))
+    throw FileError(file, where + "fx and fy must be focal lengths in [1, 1e6] pixels (got " + j["fx"].dump() + ", " +
+                              j["fy"].dump() + ")");
+  if (!(std::abs(c.cx - w / 2) <= 1.5 * w) || !(std::abs(c.cy - h / 2) <= 1.5 * h))
+    throw FileError(file, where + "the principal point (cx, cy) = (" + j["cx"].dump() + ", " + j["cy"].dump() +
+                              ") must lie within one image size of the " + j["width"].dump() + "x" +
+                              j["height"].dump() + " image");
   c.width = static_cast<int>(w);
   c.height = static_cast<int>(h);
   return c;
 }
 
+// 4 rows of 4 numbers, or 16 numbers (row-major); every entry finite.
 Eigen::Matrix4d ReadMatrix4(const json& j, const std::string& file) {
   std::vector<double> v;
-  if (j.is_array()) {
-    for (const json& row : j) {
-      if (row.is_array()) {
-        for (const json& x : row) {
-          if (!x.is_number()) break;
-          v.push_back(x.get<double>());
-        }
-      } else if (row.is_number()) {
-        v.push_back(row.get<double>());
-      }
+  bool shaped = j.is_array() && (j.size() == 16 || j.size() == 4);
+  for (const json& row : j.is_array() ? j : json::array()) {
+    if (!shaped) break;
+    if (j.size() == 16) {
+      shaped = row.is_number();
+      if (shaped) v.push_back(row.get<double>());
+      continue;
+    }
+    shaped = row.is_array() && row.size() == 4;
+    for (const json& x : shaped ? row : json::array()) {
+      shaped = shaped && x.is_number();
+      if (shaped) v.push_back(x.get<double>());
     }
   }
-  if (v.size() != 16)
-    throw FileError(file, "\"color\".\"color_from_depth\" must be a 4x4 row-major matrix (16 numbers), got " + j.dump());
+  if (!shaped || v.size() != 16 || !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
+    throw FileError(file, "\"color\".\"color_from_depth\" must be a 4x4 row-major matrix (4 rows of 4 finite numbers, "
+                          "or 16 numbers), got " + j.dump());
   Eigen::Matrix4d m;
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) m(r, c) = v[r * 4 + c];
@@ -98,12 +112,14 @@ FrameIntrinsics KinectLikeIntrinsics() {
 
 FrameIntrinsics ReadFrameIntrinsics(const std::string& path) {
   if (path == "default") return KinectLikeIntrinsics();
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw FileError(path, "is a directory, not an intrinsics JSON file");
   std::ifstream in(path);
   if (!in) throw FileError(path, "cannot open intrinsics (a frame needs NAME.intrinsics.json or --intrinsics FILE|default)");
   json j;
   try {
     j = json::parse(in);
-  } catch (const json::exception& e) {
+  } catch (const std::exception& e) {  // json::exception, or a read error of the stream
     throw FileError(path, std::string("malformed JSON: ") + e.what());
   }
   if (!j.is_object()) throw FileError(path, "intrinsics must be a JSON object");
@@ -112,7 +128,8 @@ FrameIntrinsics ReadFrameIntrinsics(const std::string& path) {
   k.depth = ReadCamera(j, path, "");
   if (j.contains("depth_scale")) {
     k.depth_scale = Number(j, "depth_scale", path, "");
-    if (!(k.depth_scale > 0)) throw FileError(path, "\"depth_scale\" must be > 0, got " + j["depth_scale"].dump());
+    if (!(k.depth_scale > 0) || !std::isfinite(k.depth_scale))
+      throw FileError(path, "\"depth_scale\" must be a finite number > 0, got " + j["depth_scale"].dump());
   }
   if (j.contains("distortion")) {
     const json& d = j["distortion"];
@@ -190,31 +207,57 @@ Scan ReadDepthFrame(const std::string& path, const DepthFrameOptions& options) {
     log::Warning(k.source + ": lens distortion is ignored (the depth is taken as an undistorted pinhole image)");
 
   int w = 0, h = 0;
+  const auto check_size = [&] {
+    if (w != k.depth.width || h != k.depth.height)
+      throw FileError(files.depth, "depth image is " + std::to_string(w) + "x" + std::to_string(h) + " but " +
+                                       (k.source == "default" ? "the default intrinsics (--intrinsics default)" : k.source) +
+                                       " gives " + std::to_string(k.depth.width) + "x" + std::to_string(k.depth.height));
+  };
+  // A PNG's size is compared with the intrinsics before anything is decoded or allocated.
+  if (Lower(files.depth).size() >= 4 && EndsWith(Lower(files.depth), ".png")) {
+    ReadPngHeaderSize(files.depth, w, h);
+    check_size();
+  }
   const std::vector<std::uint16_t> depth = ReadImageU16(files.depth, w, h);
-  if (w != k.depth.width || h != k.depth.height)
-    throw FileError(files.depth, "depth image is " + std::to_string(w) + "x" + std::to_string(h) + " but " +
-                                     (k.source == "default" ? "the default intrinsics (--intrinsics default)" : k.source) +
-                                     " gives " + std::to_string(k.depth.width) + "x" + std::to_string(k.depth.height));
+  check_size();
 
   Scan scan;
   scan.source = files.depth;
   scan.input_vertex_count = depth.size();
   scan.points.reserve(depth.size());
   scan.input_index.reserve(depth.size());
+  std::size_t readings = 0;
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const std::uint16_t d = depth[static_cast<std::size_t>(v) * w + u];
       if (d == 0) continue;
+      ++readings;
       const double z = d * scale;
-      scan.points.emplace_back(static_cast<float>((u - k.depth.cx) * z / k.depth.fx),
-                               static_cast<float>((v - k.depth.cy) * z / k.depth.fy), static_cast<float>(z));
+      const Eigen::Vector3f p(static_cast<float>((u - k.depth.cx) * z / k.depth.fx),
+                              static_cast<float>((v - k.depth.cy) * z / k.depth.fy), static_cast<float>(z));
+      if (!p.allFinite()) continue;  // dropped and counted, as the PLY/PCD readers do
+      scan.points.push_back(p);
       scan.input_index.push_back(static_cast<std::uint32_t>(static_cast<std::size_t>(v) * w + u));
     }
   }
   scan.dropped_nonfinite = depth.size() - scan.points.size();
-  if (scan.points.empty()) throw FileError(files.depth, "no pixel has a depth reading (all zero)");
+  if (readings == 0) throw FileError(files.depth, "no pixel has a depth reading (all zero)");
+  if (scan.points.empty())
+    throw FileError(files.depth, "no finite point: all " + std::to_string(readings) + " depth readings overflow with " +
+                                     "depth_scale " + std::to_string(scale) + " m and the intrinsics of " + k.source);
 
   if (!files.color.empty()) {
+    if (EndsWith(Lower(files.color), ".png")) {  // the colour camera's size, before decoding
+      int cw = 0, ch = 0;
+      ReadPngHeaderSize(files.color, cw, ch);
+      const int want_w = k.color ? k.color->width : w, want_h = k.color ? k.color->height : h;
+      if (cw != want_w || ch != want_h)
+        throw FileError(files.color, "colour image is " + std::to_string(cw) + "x" + std::to_string(ch) + " but " +
+                                         (k.color ? "the \"color\" intrinsics in " + k.source + " say "
+                                                  : std::string("the depth is ")) +
+                                         std::to_string(want_w) + "x" + std::to_string(want_h) +
+                                         (k.color ? "" : " (a separate colour camera needs a \"color\" block in the intrinsics)"));
+    }
     const cv::Mat bgr = ReadImage(files.color, /*color=*/true);
     scan.colors.resize(scan.points.size());
     if (!k.color) {

@@ -1,8 +1,12 @@
 // WriteImage / ReadImage / ReadImageU16 of ironkit_io: forward to the image module
-// (io_modules.h), opened on first use.
+// (io_modules.h), opened on first use. Reading a .png is done here through libpng (png_read.h):
+// checked before allocating, errors as one FileError, and without loading the module.
+#include <cctype>
+
 #include "core/check.h"
 #include "io/image_io.h"
 #include "io/io_modules.h"
+#include "io/png_read.h"
 
 namespace ironkit {
 
@@ -37,15 +41,25 @@ const Api& ModuleFor(const std::string& path, const Api& (*load)()) {
   }
 }
 
+bool IsPngPath(const std::string& path) {
+  std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".png";
+}
+
 }  // namespace
 
 void WriteImage(const std::string& path, const cv::Mat& image) {
   ModuleFor(path, &ImageModule).write_image(path, image);
 }
 
-cv::Mat ReadImage(const std::string& path, bool color) { return ModuleFor(path, &ImageModule).read_image(path, color); }
+cv::Mat ReadImage(const std::string& path, bool color) {
+  if (IsPngPath(path)) return ReadPng(path, color);
+  return ModuleFor(path, &ImageModule).read_image(path, color);
+}
 
 std::vector<std::uint16_t> ReadImageU16(const std::string& path, int& width, int& height) {
+  if (IsPngPath(path)) return ReadPngU16(path, width, height);
   return ModuleFor(path, &ImageModule).read_image_u16(path, width, height);
 }
 

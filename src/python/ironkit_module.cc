@@ -10,6 +10,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -165,6 +166,47 @@ std::string SettingValue(const py::handle& value) {
   return py::module_::import("json").attr("dumps")(value).cast<std::string>();
 }
 
+// As the PLY/PCD readers: non-finite rows are dropped (and counted, their input index kept), and
+// an array with no finite row is an error, like a file with none.
+Scan FiniteScan(std::vector<Vec3f> points, std::vector<Rgb> colors) {
+  Scan scan;
+  scan.input_vertex_count = points.size();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) continue;
+    scan.points.push_back(points[i]);
+    if (!colors.empty()) scan.colors.push_back(colors[i]);
+    scan.input_index.push_back(static_cast<std::uint32_t>(i));
+  }
+  scan.dropped_nonfinite = points.size() - scan.points.size();
+  if (!points.empty() && scan.points.empty())
+    throw Error("points: no finite point (all " + std::to_string(points.size()) + " rows have a NaN or infinite coordinate)");
+  return scan;
+}
+
+// A 4x4 array of finite numbers (IsometryFromJson checks that it is rigid).
+Eigen::Isometry3d RobotFromScan(const py::object& value) {
+  py::object a;
+  try {
+    a = py::module_::import("numpy").attr("asarray")(value, "float64");
+  } catch (const py::error_already_set&) {
+    throw Error("robot_from_scan must be a 4x4 array of numbers, got " + py::repr(value).cast<std::string>());
+  }
+  const auto m = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!m || m.ndim() != 2 || m.shape(0) != 4 || m.shape(1) != 4)
+    throw Error("robot_from_scan must be a 4x4 array of numbers, got " + py::repr(value).cast<std::string>());
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < 4; ++c) {
+      const double x = m.at(r, c);
+      if (!std::isfinite(x)) throw Error("robot_from_scan must hold finite numbers, got " + std::to_string(x) + " in row " + std::to_string(r));
+      row.push_back(x);
+    }
+    rows.push_back(row);
+  }
+  return IsometryFromJson(rows);
+}
+
 py::dict Perceive(const py::object& input, const py::object& colors, const py::object& options_dict,
                   const py::object& detector_arg, const py::object& up_arg, const py::object& robot_from_scan,
                   int threads) {
@@ -176,6 +218,9 @@ py::dict Perceive(const py::object& input, const py::object& colors, const py::o
     for (const auto& [key, value] : options_dict.cast<py::dict>())
       settings.push_back(py::str(key).cast<std::string>() + "=" + SettingValue(value));
   }
+  if (threads < 0) throw Error("threads = " + std::to_string(threads) + " is invalid: must be >= 0 (0 = all cores), as --threads");
+  if (!detector_arg.is_none() && !py::isinstance<py::str>(detector_arg))
+    throw Error("detector must be a string (e.g. 'height'), got " + py::repr(detector_arg).cast<std::string>());
   const std::string detector = detector_arg.is_none() ? std::string() : detector_arg.cast<std::string>();
   std::string up;
   if (!up_arg.is_none()) {
@@ -199,7 +244,7 @@ py::dict Perceive(const py::object& input, const py::object& colors, const py::o
     if (!a) throw Error("perceive: expected a scan path or an N x 3 array of points");
     std::vector<Vec3f> points = PointsFrom(a, "points");
     std::vector<Rgb> rgb = ColorsFrom(colors, points.size());
-    scan = MakeScan(std::move(points), std::move(rgb));
+    scan = FiniteScan(std::move(points), std::move(rgb));
   }
   // The same option rules as `ironkit perceive`: the CLI's default detector, the up axis from
   // a dataset.json beside the scan file, else estimated.
@@ -210,8 +255,7 @@ py::dict Perceive(const py::object& input, const py::object& colors, const py::o
   PerceptionOptions options = cli::LoadPerceptionOptions(detector, "", settings, "", up, threads);
   if (up_from_dataset && from_file && !options.plane.estimate_up) options.plane.up_source = "dataset.json";
   if (!robot_from_scan.is_none()) {
-    options.robot_from_scan = IsometryFromJson(nlohmann::json::parse(SettingValue(
-        py::module_::import("numpy").attr("asarray")(robot_from_scan).attr("tolist")())));
+    options.robot_from_scan = RobotFromScan(robot_from_scan);
     options.Check();
   }
   PerceptionResult result;
@@ -238,7 +282,8 @@ py::object Optional(const std::optional<double>& v) { return v ? py::object(py::
 
 PYBIND11_MODULE(ironkit, m) {
   m.doc() = "ironkit: the WiLD wrinkle perception of Estevez et al. (IROS 2017) for Python (see the README)";
-  static py::exception<ironkit::Error> error(m, "Error", PyExc_RuntimeError);
+  // A subclass of ValueError: every ironkit.Error is about a bad argument or input.
+  static py::exception<ironkit::Error> error(m, "Error", PyExc_ValueError);
   static py::exception<ironkit::FileError> file_error(m, "FileError", error.ptr());
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -247,6 +292,8 @@ PYBIND11_MODULE(ironkit, m) {
       file_error(e.what());
     } catch (const ironkit::Error& e) {
       error(e.what());
+    } catch (const py::cast_error& e) {  // an argument of the wrong type (pybind11 says RuntimeError)
+      PyErr_SetString(PyExc_TypeError, e.what());
     }
   });
 

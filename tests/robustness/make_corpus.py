@@ -343,6 +343,84 @@ arm("version_9", log().replace('"version": 2', '"version": 9'))
 os.makedirs(path("arm/dir.jsonl"), exist_ok=True)
 case("armlog_directory", ["iron", "--arm", "recorded:" + path("arm/dir.jsonl")], path("arm/dir.jsonl"))
 
+# ---------------------------------------------------------------- depth frames and images (issue 27)
+# A 64 x 48 16-bit depth frame (a tilted plane, mm), its intrinsics, and bad variants: PNGs
+# whose header lies about the size (checked before allocating: IMAGE_MB is the ceiling),
+# truncated/corrupt PNGs (one line, no "libpng error:" line first), intrinsics that turn every
+# point non-finite, a ragged colour matrix, directories where files are expected.
+import zlib
+
+IMAGE_MB = 200  # a refused 40000 x 40000 claim must not allocate (the image module itself ~50 MB)
+
+
+def png_chunk(t, d):
+    return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
+
+
+def png(wd, ht, rows, bitdepth=16, ctype=0, claim=None):
+    cw, ch = claim or (wd, ht)
+    ihdr = struct.pack(">IIBBBBB", cw, ch, bitdepth, ctype, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + png_chunk(b"IHDR", ihdr) + png_chunk(b"IDAT", zlib.compress(b"".join(b"\0" + r for r in rows)))
+            + png_chunk(b"IEND", b""))
+
+
+FW, FH = 64, 48
+depth_rows = [b"".join(struct.pack(">H", 800 + 2 * y + (40 if 20 <= x < 40 and 15 <= y < 30 else 0)) for x in range(FW)) for y in range(FH)]
+DEPTH = png(FW, FH, depth_rows)
+K = {"fx": 60.0, "fy": 60.0, "cx": 31.5, "cy": 23.5, "width": FW, "height": FH, "depth_scale": 0.001}
+
+
+def frame(name, depth=DEPTH, k=K, color=None, extra=None):
+    d = "frames/" + name
+    write(d + "/f.depth.png", depth)
+    if k is not None:
+        write(d + "/f.intrinsics.json", k if isinstance(k, (str, bytes)) else json.dumps(k))
+    if color is not None:
+        write(d + "/f.color.png", color)
+    for fn, data in (extra or {}).items():
+        write(d + "/" + fn, data)
+    return path(d + "/f.depth.png")
+
+
+def perceive_frame(name, named, rc=(1,), extra=(), max_mb=IMAGE_MB, **kw):
+    p = frame(name, **kw)
+    case("frame_" + name, ["perceive", p, "-o", "{dir}/out/frame_" + name, "-q", "--no-images"] + list(extra),
+         path("frames/%s/%s" % (name, named)), rc, max_mb)
+
+
+perceive_frame("valid", "f.depth.png", rc=(0, 4))
+perceive_frame("png_truncated_half", "f.depth.png", depth=DEPTH[:len(DEPTH) // 2])
+perceive_frame("png_truncated_ihdr_only", "f.depth.png", depth=DEPTH[:33])
+perceive_frame("png_corrupt_idat", "f.depth.png", depth=DEPTH[:45] + b"\xff" * 16 + DEPTH[61:])
+perceive_frame("header_claims_40000x40000", "f.depth.png", depth=png(FW, FH, depth_rows[:1], claim=(40000, 40000)))
+perceive_frame("header_claims_20000x20000_intrinsics_agree", "f.depth.png",
+               depth=png(FW, FH, depth_rows[:1], claim=(20000, 20000)), k=dict(K, width=20000, height=20000, cx=9999.5, cy=9999.5))
+perceive_frame("header_claims_800x600_in_100_bytes", "f.depth.png", depth=png(FW, FH, depth_rows[:1], claim=(800, 600)),
+               k=dict(K, width=800, height=600, cx=399.5, cy=299.5))
+perceive_frame("depth_8bit", "f.depth.png", depth=png(FW, FH, [bytes(FW)] * FH, 8, 0))
+perceive_frame("color_header_claims_20000x20000", "f.color.png", color=png(FW, FH, [bytes(3 * FW)], 8, 2, claim=(20000, 20000)))
+perceive_frame("color_gif_named_png", "f.color.png", color=b"GIF89a nonsense")
+perceive_frame("color_truncated", "f.color.png", color=png(FW, FH, [bytes(3 * FW)] * FH, 8, 2)[:60])
+perceive_frame("color_grey_alpha", "f.depth.png", rc=(0, 4), color=png(FW, FH, [b"\x80\xff" * FW] * FH, 8, 4))
+for key, value in [("cx", 1e308), ("fx", 1e-300), ("depth_scale", 1e300), ("cx", -1e6), ("fy", 1e300)]:
+    perceive_frame("intrinsics_%s_%g" % (key, value), "f.intrinsics.json", k=dict(K, **{key: value}))
+perceive_frame("intrinsics_inf_1e999", "f.intrinsics.json", k=json.dumps(K).replace("60.0", "1e999", 1))
+ident = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+same_cam = {k: K[k] for k in ("fx", "fy", "cx", "cy", "width", "height")}
+perceive_frame("intrinsics_color_from_depth_ragged", "f.intrinsics.json", color=png(FW, FH, [bytes(3 * FW)] * FH, 8, 2),
+               k=dict(K, color=dict(same_cam, color_from_depth=[[1, 0, 0], [0, 1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])))
+os.makedirs(path("frames/intrinsics_is_directory/f.intrinsics.json"), exist_ok=True)
+perceive_frame("intrinsics_is_directory", "f.intrinsics.json", k=None)
+perceive_frame("flag_depth_scale_1e300", "f.depth.png", extra=["--depth-scale", "1e300"])
+p = frame("flag_depth_scale_nan_dataset_json", extra={"dataset.json": json.dumps({"description": "frames"})})
+case("frame_flag_depth_scale_nan_dataset_json", ["perceive", p, "-o", "{dir}/out/fnan", "-q", "--depth-scale", "nan"], None, (2,))
+p = frame("dataset_json_depth_scale_negative", extra={"dataset.json": json.dumps({"depth_scale": -1})})
+case("frame_dataset_json_depth_scale_negative", ["perceive", p, "-o", "{dir}/out/fdsn", "-q"],
+     path("frames/dataset_json_depth_scale_negative/dataset.json"))
+os.makedirs(path("frames/cam_dir.json"), exist_ok=True)
+case("frame_flag_intrinsics_is_directory", ["perceive", frame("flag_intrinsics_dir", k=None), "-o", "{dir}/out/fkd", "-q",
+                                            "--intrinsics", path("frames/cam_dir.json")], path("frames/cam_dir.json"))
+
 with open(path("cases.json"), "w") as f:
     json.dump(CASES, f, indent=1)
 print("%d cases in %s" % (len(CASES), OUT))
