@@ -114,7 +114,7 @@ def main():
     chart_path = os.path.join(args.out, "scaling_chart.json")
     with open(chart_path, "w") as f:
         json.dump(chart, f, indent=1)
-    subprocess.run([args.ironkit, "render", chart_path, "--figure", "line", "-o",
+    subprocess.run([args.ironkit, "render", chart_path, "--figure", "wrinkleness", "-o",
                     os.path.join(args.out, "scaling.png")], check=True)
 
 
