@@ -60,6 +60,40 @@ Eigen::Vector3d ParseUp(const json& j, const std::string& file) {
                             j.dump());
 }
 
+// dataset.json "scans" entries with "frame": scans kept outside the folder (real frames in
+// ../shared, which the project never holds), resolved against "frames_root" (relative to the
+// folder). Each must exist: an absent frame is an error naming it, never a silently smaller set.
+void AddReferencedFrames(const json& j, const std::string& manifest, Dataset& ds) {
+  if (!j.contains("scans") || !j["scans"].is_array()) return;
+  const fs::path root(ds.root.empty() ? "." : ds.root);
+  std::string frames_root = ".";
+  try {
+    if (j.contains("frames_root")) frames_root = j["frames_root"].get<std::string>();
+  } catch (const json::exception&) {
+    throw FileError(manifest, "\"frames_root\" must be a string (a folder relative to the dataset)");
+  }
+  const fs::path base = fs::path(frames_root).is_absolute() ? fs::path(frames_root) : root / frames_root;
+  for (const json& meta : j["scans"]) {
+    if (!meta.is_object() || !meta.contains("frame")) continue;
+    if (!meta["frame"].is_string()) throw FileError(manifest, "a scan's \"frame\" must be a string");
+    const fs::path frame = (base / meta["frame"].get<std::string>()).lexically_normal();
+    std::error_code ec;
+    if (!fs::is_regular_file(frame, ec))
+      throw FileError(frame.string(), "absent: " + manifest + " references this frame (frames_root \"" +
+                                          frames_root + "\"); the frames are not part of the project, "
+                                          "put them there (e.g. ../shared beside the checkout)");
+    DatasetScan s;
+    s.name = meta.contains("name") && meta["name"].is_string() ? meta["name"].get<std::string>()
+                                                                : ScanName(frame.string());
+    s.path = frame.string();
+    s.label_dir = root.string();
+    s.external = true;
+    for (const DatasetScan& other : ds.scans)
+      if (other.name == s.name) throw FileError(manifest, "two scans are named \"" + s.name + "\"");
+    ds.scans.push_back(s);
+  }
+}
+
 }  // namespace
 
 json ReadJsonFile(const std::string& path) {
@@ -98,17 +132,25 @@ Dataset ReadDataset(const std::string& path) {
     s.path = path;
     ds.scans.push_back(s);
   }
-  if (ds.scans.empty()) throw FileError(path, "no *.ply or *.pcd scans (nor *.depth.png frames) in this folder");
-  std::sort(ds.scans.begin(), ds.scans.end(),
-            [](const DatasetScan& a, const DatasetScan& b) { return a.path < b.path; });
+  const auto by_path = [](const DatasetScan& a, const DatasetScan& b) { return a.path < b.path; };
+  std::sort(ds.scans.begin(), ds.scans.end(), by_path);
   ds.name = fs::path(ds.root.empty() ? "." : ds.root).lexically_normal().filename().string();
   if (ds.name.empty()) ds.name = fs::absolute(ds.root).lexically_normal().parent_path().filename().string();
+  const auto no_scans = [&] {
+    return FileError(path, "no *.ply or *.pcd scans (nor *.depth.png frames) in this folder");
+  };
 
   const std::string manifest = (fs::path(ds.root.empty() ? "." : ds.root) / "dataset.json").string();
-  if (!fs::exists(manifest, ec)) return ds;
+  if (!fs::exists(manifest, ec)) {
+    if (ds.scans.empty()) throw no_scans();
+    return ds;
+  }
   ds.has_manifest = true;
   json j = ReadJsonFile(manifest);
   if (!j.is_object()) throw FileError(manifest, "top level must be a JSON object");
+  if (fs::is_directory(path, ec)) AddReferencedFrames(j, manifest, ds);
+  if (ds.scans.empty()) throw no_scans();
+  std::sort(ds.scans.begin(), ds.scans.end(), by_path);
   try {
     if (j.contains("up")) ds.up = ParseUp(j["up"], manifest);
     else if (j.contains("up_axis")) ds.up = ParseUp(j["up_axis"], manifest);
@@ -136,7 +178,9 @@ Dataset ReadDataset(const std::string& path) {
       if (scans.is_array()) {
         for (const json& meta : scans) {
           if (!meta.is_object()) continue;
-          if (meta.contains("file")) match(fs::path(meta["file"].get<std::string>()).filename().string(), meta);
+          if (meta.contains("frame"))
+            match(meta.contains("name") ? meta["name"].get<std::string>() : ScanName(meta["frame"].get<std::string>()), meta);
+          else if (meta.contains("file")) match(fs::path(meta["file"].get<std::string>()).filename().string(), meta);
           else if (meta.contains("name")) match(meta["name"].get<std::string>(), meta);
         }
       } else if (scans.is_object()) {
@@ -264,9 +308,94 @@ Labels LabelsFromMask(const Scan& scan, const std::string& png, const std::strin
   return labels;
 }
 
+std::string PngText(const std::string& png, const std::string& keyword) {
+  std::ifstream in(png, std::ios::binary);
+  char signature[8];
+  if (!in.read(signature, 8) || std::string(signature, 8) != std::string("\x89PNG\r\n\x1a\n", 8)) return "";
+  for (;;) {
+    unsigned char head[8];
+    if (!in.read(reinterpret_cast<char*>(head), 8)) return "";
+    const std::uint32_t length = (std::uint32_t{head[0]} << 24) | (std::uint32_t{head[1]} << 16) |
+                                 (std::uint32_t{head[2]} << 8) | std::uint32_t{head[3]};
+    const std::string type(reinterpret_cast<char*>(head) + 4, 4);
+    if (type == "IEND" || length > (1u << 24)) return "";
+    if (type != "tEXt") {
+      in.seekg(static_cast<std::streamoff>(length) + 4, std::ios::cur);
+      continue;
+    }
+    std::string body(length, '\0');
+    if (!in.read(body.data(), length)) return "";
+    in.seekg(4, std::ios::cur);  // CRC
+    const std::size_t nul = body.find('\0');
+    if (nul != std::string::npos && body.substr(0, nul) == keyword) return body.substr(nul + 1);
+  }
+}
+
+Labels LabelsFromVertexImage(const Scan& scan, const std::string& png) {
+  Labels labels;
+  labels.source = "vertex_png:" + fs::path(png).filename().string();
+  cv::Mat image;
+  try {
+    image = ReadImage(png, /*color=*/false);
+  } catch (const Error& e) {
+    labels.status = LabelStatus::kUnreadable;
+    labels.message = e.what();
+    return labels;
+  }
+  if (image.type() != CV_8U || static_cast<std::size_t>(image.total()) != scan.input_vertex_count) {
+    labels.status = image.type() != CV_8U ? LabelStatus::kUnreadable : LabelStatus::kWrongLength;
+    labels.message = png + ": vertex label image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                     (image.type() != CV_8U ? " but not 8-bit grey" : "") + " (" + std::to_string(image.total()) +
+                     " px) but the scan has " + std::to_string(scan.input_vertex_count) + " vertices";
+    return labels;
+  }
+  labels.per_vertex.assign(scan.input_vertex_count, 0);
+  labels.region_ids.assign(scan.input_vertex_count, 0);
+  for (int r = 0; r < image.rows; ++r) {
+    for (int c = 0; c < image.cols; ++c) {
+      const std::uint8_t v = image.at<std::uint8_t>(r, c);
+      const std::size_t i = static_cast<std::size_t>(r) * image.cols + c;
+      labels.per_vertex[i] = v != 0;
+      labels.region_ids[i] = v;
+    }
+  }
+  labels.provenance = PngText(png, "ironkit:label-start");
+  labels.status = LabelStatus::kOk;
+  return labels;
+}
+
+namespace {
+
+// A labels.txt header comment "# label-start: ..." (written by `label --import`).
+std::string TextProvenance(const std::string& txt) {
+  std::ifstream in(txt);
+  std::string line;
+  const std::string key = "# label-start:";
+  for (int n = 0; n < 5 && std::getline(in, line); ++n)
+    if (line.rfind(key, 0) == 0) {
+      const std::size_t b = line.find_first_not_of(" \t", key.size()), e = line.find_last_not_of(" \t\r");
+      return b == std::string::npos ? "" : line.substr(b, e - b + 1);
+    }
+  return "";
+}
+
+}  // namespace
+
 Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions& options) {
+  Labels labels = LoadLabelsFrom(scan, entry, options);
+  if (labels.status == LabelStatus::kOk && labels.provenance.empty()) {
+    // dataset.json's word for this scan's labels, when the files do not say.
+    const json meta = json::parse(entry.metadata_json, nullptr, /*allow_exceptions=*/false);
+    if (meta.is_object() && meta.contains("label_provenance") && meta["label_provenance"].is_string())
+      labels.provenance = meta["label_provenance"].get<std::string>();
+  }
+  return labels;
+}
+
+Labels LoadLabelsFrom(const Scan& scan, const DatasetScan& entry, const LabelOptions& options) {
   options.Check();
-  const fs::path dir = fs::path(entry.path).parent_path();
+  const fs::path dir = entry.label_dir.empty() ? fs::path(entry.path).parent_path() : fs::path(entry.label_dir);
+  const std::string vertex_png = (dir / (entry.name + ".vertex_labels.png")).string();
   const std::string txt = (dir / (entry.name + ".labels.txt")).string();
   const std::string png = (dir / (entry.name + ".labels.png")).string();
   const std::string grid = (dir / (entry.name + ".result.json")).string();
@@ -290,10 +419,16 @@ Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions
     }
     labels.per_vertex.resize(values.size());
     for (std::size_t i = 0; i < values.size(); ++i) labels.per_vertex[i] = values[i] != 0;
+    labels.provenance = TextProvenance(txt);
     labels.status = LabelStatus::kOk;
     return labels;
   }
-  if (fs::exists(png, ec)) return LabelsFromMask(scan, png, grid, options);
+  if (fs::exists(vertex_png, ec)) return LabelsFromVertexImage(scan, vertex_png);
+  if (fs::exists(png, ec)) {
+    Labels mask = LabelsFromMask(scan, png, grid, options);
+    mask.provenance = PngText(png, "ironkit:label-start");
+    return mask;
+  }
   if (const std::vector<double>* prop = scan.property(options.field)) {
     labels.source = "property:" + options.field;
     if (prop->size() != scan.input_vertex_count) {
@@ -311,7 +446,7 @@ Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions
   }
   labels.status = LabelStatus::kNoLabels;
   labels.message = entry.path + ": no labels (no vertex property '" + options.field + "', no " +
-                   fs::path(txt).filename().string() + ", no " +
+                   fs::path(txt).filename().string() + ", no " + fs::path(vertex_png).filename().string() + ", no " +
                    fs::path(png).filename().string() + ")";
   return labels;
 }

@@ -25,6 +25,10 @@ struct DatasetScan {
   std::optional<Eigen::Isometry3d> robot_from_scan;
   // How a depth frame is read: its entry's "intrinsics"/"depth_scale", else the dataset's.
   DepthFrameOptions frame;
+  // Where its label files (NAME.labels.txt, ...) are: the scan's folder, or the dataset folder
+  // for a scan referenced from dataset.json ("frame": a file outside the project).
+  std::string label_dir;
+  bool external = false;  // referenced by dataset.json "frame" (not a file of the folder)
 };
 
 struct Dataset {
@@ -44,7 +48,12 @@ struct Dataset {
 // "+z", "-y", ...), "robot_from_scan" (4x4 row-major, nested or flat), "label_field",
 // "scans" (array of objects with "file" or "name", or an object keyed by file name/stem;
 // an entry's own "up_axis"/"robot_from_scan" override the dataset's for that scan).
-// @throws FileError: missing path, no *.ply/*.pcd inside, malformed dataset.json.
+// A "scans" entry with "frame" references a scan that lives OUTSIDE the folder (e.g. real
+// frames in ../shared that the project may not hold): the file is "frames_root"/"frame"
+// ("frames_root" relative to the folder, default "."), its name the entry's "name" (else the
+// frame's stem), its labels in the dataset folder.
+// @throws FileError: missing path, no scans, malformed dataset.json, or a referenced frame
+// that is absent (naming the frame and the folder it was looked for in).
 Dataset ReadDataset(const std::string& path);
 
 struct LabelOptions {
@@ -69,12 +78,24 @@ struct Labels {
   std::string source;   // "property:label", "file:NAME.labels.txt", "png:NAME.labels.png"
   std::string message;  // one line, naming the file and the problem, for non-ok statuses
   std::vector<std::uint8_t> per_vertex;  // per INPUT vertex, 1 = wrinkle (empty unless ok)
+  // Per INPUT vertex, the labelled region it belongs to (0 = none), when the source names
+  // regions (a vertex label image: one id per traced crease, so crossing creases stay two);
+  // empty otherwise (regions are then the connected components of the labels: eval/metrics.h).
+  std::vector<std::uint16_t> region_ids;
+  // How the labels were made, when the source says (e.g. "empty: blind, the detection an
+  // overlay switched off at start" or "detection:height"): a PNG's "ironkit:label-start" text,
+  // a labels.txt "# label-start:" comment, or dataset.json "label_provenance"; "" = unknown.
+  std::string provenance;
   std::size_t count() const;
 };
 
-// Order: NAME.labels.txt, then NAME.labels.png (+ NAME.result.json), then the vertex
-// property `options.field`. Never throws for a bad label file: that is a status.
+// Order: NAME.labels.txt, then NAME.vertex_labels.png (per input vertex as an image: W x H =
+// the vertex count, pixel (u, v) = vertex v*W+u, value = region id, 0 = none; for organised
+// frames that is the frame's own pixel grid), then NAME.labels.png (+ NAME.result.json), then
+// the vertex property `options.field`. Never throws for a bad label file: that is a status.
 Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions& options);
+// LoadLabels without dataset.json's "label_provenance" fallback.
+Labels LoadLabelsFrom(const Scan& scan, const DatasetScan& entry, const LabelOptions& options);
 
 // A PNG mask over the top-view grid recorded in grid_json (a result.json, or any JSON with a
 // "grid" object): the vertices projecting into a nonzero pixel within the height window.
@@ -82,6 +103,13 @@ Labels LoadLabels(const Scan& scan, const DatasetScan& entry, const LabelOptions
 // kUnreadable, with a one-line message naming the file.
 Labels LabelsFromMask(const Scan& scan, const std::string& png, const std::string& grid_json,
                       const LabelOptions& options);
+
+// Per-vertex labels from a vertex label image (see LoadLabels). Never throws: a wrong size is
+// kWrongLength, an unreadable file kUnreadable, with a one-line message naming the file.
+Labels LabelsFromVertexImage(const Scan& scan, const std::string& png);
+
+// The text of a PNG's tEXt chunk `keyword` ("" when absent or not a PNG). For label provenance.
+std::string PngText(const std::string& png, const std::string& keyword);
 
 // A JSON file. @throws FileError naming the file: cannot open, malformed.
 nlohmann::json ReadJsonFile(const std::string& path);

@@ -90,6 +90,7 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
   if (options.use_dataset_label_field && dataset.label_field) label_options.field = *dataset.label_field;
   const Labels labels = LoadLabels(scan, entry, label_options);
   out.label_source = labels.source;
+  out.label_provenance = labels.provenance;
   if (labels.status != LabelStatus::kOk) {
     out.status = ToString(labels.status);
     out.message = labels.message;
@@ -118,6 +119,8 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
       const PerceptionResult result = RunPerception(scan, p);
       const double wall = timer.Seconds();
       d = ScoreResult(scan, result, labels.per_vertex);
+      d.regions = ScoreResultRegions(scan, result, labels.per_vertex, labels.region_ids,
+                                     label_options.png_min_height, label_options.png_max_height);
       d.thresholds = {p.region.lower_threshold, p.region.upper_threshold};
       if (!d.total_time_s) d.total_time_s = wall;
       if (!options.sweep_grid.empty()) {
@@ -282,6 +285,7 @@ std::map<std::string, DescriptorSummary> Summarize(const std::vector<ScanEval>& 
     s.f1_scans = n_f1;
     s.time_scans = n_dt;
     s.total_time_scans = n_tt;
+    s.regions = SummarizeRegions(scans, name);
     summary[name] = s;
   }
   return summary;
@@ -303,7 +307,36 @@ std::optional<double> SummaryValue(const std::map<std::string, DescriptorSummary
   if (field == "precision_scans") return s.precision_scans;
   if (field == "recall_scans") return s.recall_scans;
   if (field == "f1_scans") return s.f1_scans;
+  if (field == "mean_region_recall") return s.regions.mean_region_recall;
+  if (field == "mean_false_area_cm2") return s.regions.mean_false_area_cm2;
+  if (field == "mean_false_area_flat_cm2") return s.regions.mean_false_area_flat_cm2;
   return std::nullopt;
+}
+
+RegionSummary SummarizeRegions(const std::vector<ScanEval>& scans, const std::string& descriptor) {
+  RegionSummary r;
+  double recall = 0, false_area = 0, false_flat = 0;
+  for (const ScanEval& scan : scans) {
+    if (!scan.evaluated) continue;
+    auto it = scan.descriptors.find(descriptor);
+    if (it == scan.descriptors.end() || !it->second.regions.scored) continue;
+    const RegionScores& g = it->second.regions;
+    ++r.scans;
+    false_area += g.false_area_cm2;
+    r.regions += g.regions;
+    r.found += g.found;
+    if (g.region_recall) {
+      recall += *g.region_recall;
+      ++r.region_scans;
+    } else {
+      false_flat += g.false_area_cm2;
+      ++r.flat_scans;
+    }
+  }
+  if (r.scans) r.mean_false_area_cm2 = false_area / r.scans;
+  if (r.region_scans) r.mean_region_recall = recall / r.region_scans;
+  if (r.flat_scans) r.mean_false_area_flat_cm2 = false_flat / r.flat_scans;
+  return r;
 }
 
 }  // namespace ironkit::eval

@@ -32,6 +32,7 @@ struct DescriptorEval {
   std::optional<double> total_time_s;       // whole RunPerception
   ThresholdPair thresholds;                 // the region thresholds this run used
   std::size_t garment_points = 0;
+  RegionScores regions;       // per labelled region and false area (eval/metrics.h)
   std::vector<Scores> sweep;  // per EvalOptions::sweep_grid pair, when a sweep was asked for
   // With a sweep: whether re-thresholding the result's normalised image at this run's own
   // thresholds reproduces its region (false for detectors whose own region stage is not a
@@ -50,6 +51,7 @@ struct ScanEval {
   std::size_t garment_points = 0;   // of the first descriptor run (segmentation is shared)
   std::size_t labelled_points = 0;  // |B|
   std::string label_source;
+  std::string label_provenance;  // how the labels were made (Labels::provenance), "" = unknown
   // JSI of the segmented garment against the `garment` vertex property, when present.
   std::optional<double> segmentation_jsi;
   std::map<std::string, DescriptorEval> descriptors;
@@ -62,7 +64,20 @@ struct ScanEval {
 // labelled scan with nothing detected counts with 0. Precision is undefined without a
 // detection (|A| = 0): its mean is over the scans with a detection (precision_scans), which
 // can be fewer; recall over the scans with labels.
+// Region scores over the evaluated scans (eval/metrics.h RegionScores), each mean with its n.
+struct RegionSummary {
+  int scans = 0;          // scans with region scores: the false area's n
+  int region_scans = 0;   // of those, with >= 1 labelled region: the region recall's n
+  int flat_scans = 0;     // of those, with no labelled region (labelled flat)
+  int regions = 0, found = 0;  // totals over the scans
+  std::optional<double> mean_region_recall;        // over region_scans
+  std::optional<double> mean_false_area_cm2;       // over scans
+  std::optional<double> mean_false_area_flat_cm2;  // over flat_scans: on a flat scan all detection is false
+};
+RegionSummary SummarizeRegions(const std::vector<ScanEval>& scans, const std::string& descriptor);
+
 struct DescriptorSummary {
+  RegionSummary regions;  // region recall and false area (SummarizeRegions)
   std::optional<double> mean_jsi, mean_precision, mean_recall, mean_f1;
   std::optional<double> mean_descriptor_time_s, mean_total_time_s;
   int scans = 0;         // scans with labels on which the descriptor was run

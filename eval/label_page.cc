@@ -60,6 +60,11 @@ TopView MakeTopView(const Scan& scan, const ImageGrid& grid, const TopViewOption
   return view;
 }
 
+std::string LabelStartText(bool start_from_detection, const std::string& detector, bool overlay_shown) {
+  return (start_from_detection ? "detection:" + detector : std::string("empty")) +
+         (overlay_shown ? "; detection overlay shown" : "; detection overlay never shown");
+}
+
 std::string Base64File(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path, "cannot open");
@@ -110,10 +115,10 @@ constexpr const char* kPage = R"HTML(<!DOCTYPE html>
   <div class="group"><button id="paint" class="on" title="P">Paint</button><button id="erase" title="E (or right button)">Erase</button></div>
   <div class="group">Brush <input id="size" type="range" min="1" max="40" value="4"> <span id="sizeval"></span> <span class="key">[ ]</span></div>
   <div class="group"><label><input id="overlay" type="checkbox" checked> Overlay <span class="key">O</span></label>
-    <label><input id="detection" type="checkbox" checked> Detection <span class="key">D</span></label>
+    <label><input id="detection" type="checkbox"> Detection <span class="key">D</span></label>
     <select id="layer"><option value="top">top view</option><option value="relief">relief</option></select></div>
   <div class="group">Zoom <button id="zoomout" title="-">&minus;</button><span id="zoomval"></span><button id="zoomin" title="+">+</button><button id="fit">fit</button></div>
-  <div class="group"><button id="undo" title="Ctrl+Z">Undo</button><button id="reset" title="back to the detection">Reset to detection</button><button id="clear">Clear</button></div>
+  <div class="group"><button id="undo" title="Ctrl+Z">Undo</button><button id="reset" title="back to the starting mask">Reset</button><button id="clear">Clear</button></div>
   <div class="group"><button id="save" title="S">Save</button></div>
 </div>
 <div id="wrap"><canvas id="view"></canvas><div id="brush"></div></div>
@@ -130,6 +135,8 @@ const ctx = view.getContext("2d");
 view.width = W; view.height = H;
 const frame = ctx.createImageData(W, H);
 let zoom = 1, mode = "paint", brush = 4, drawing = false, last = null, undo = [], saves = 0;
+let detectionShown = false;  // provenance: was the detection overlay ever switched on?
+const start = new Uint8Array(W * H);      // the starting mask: empty (blind) or the detection
 const $ = (id) => document.getElementById(id);
 
 function loadImage(uri) {
@@ -150,6 +157,7 @@ function loadImage(uri) {
 function compose() {
   const base = layers[$("layer").value], out = frame.data;
   const showMask = $("overlay").checked, showDet = $("detection").checked;
+  if (showDet) detectionShown = true;
   for (let i = 0, p = 0; i < W * H; ++i, p += 4) {
     let r = base[p], g = base[p + 1], b = base[p + 2];
     if (showMask && mask[i]) { r = 0.45 * r + 0.55 * 255; g = 0.45 * g + 0.55 * 30; b = 0.45 * b + 0.55 * 60; }
@@ -165,8 +173,9 @@ function compose() {
   let n = 0;
   for (let i = 0; i < W * H; ++i) if (mask[i]) ++n;
   $("status").textContent = `${CONFIG.name}: ${W}x${H} px of ${(CONFIG.pixel_size * 1000).toFixed(1)} mm, ` +
-      `${n} px labelled (${(n * CONFIG.pixel_size * CONFIG.pixel_size * 1e4).toFixed(1)} cm²), detection by ` +
-      `${CONFIG.detector}; save writes ${CONFIG.name}.labels.png (grid in ${CONFIG.name}.result.json). Scan: ${CONFIG.scan}`;
+      `${n} px labelled (${(n * CONFIG.pixel_size * CONFIG.pixel_size * 1e4).toFixed(1)} cm²), started ` +
+      `${CONFIG.start_from_detection ? "from the detection" : "empty (blind)"}, detection overlay by ` +
+      `${CONFIG.detector} ${showDet ? "on" : "off"}; save writes ${CONFIG.name}.labels.png (grid in ${CONFIG.name}.result.json). Scan: ${CONFIG.scan}`;
 }
 
 function setZoom(z) {
@@ -215,7 +224,11 @@ function moveBrush(ev) {
 const CRC = (() => { const t = new Uint32Array(256); for (let n = 0; n < 256; ++n) { let c = n;
   for (let k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1; t[n] = c >>> 0; } return t; })();
 function crc32(bytes) { let c = 0xffffffff; for (const b of bytes) c = CRC[(c ^ b) & 255] ^ (c >>> 8); return (c ^ 0xffffffff) >>> 0; }
-function encodePng(values, w, h) {
+function startText() {
+  return (CONFIG.start_from_detection ? "detection:" + CONFIG.detector : "empty") +
+         (detectionShown ? "; detection overlay shown" : "; detection overlay never shown");
+}
+function encodePng(values, w, h, text) {
   const raw = new Uint8Array((w + 1) * h);
   for (let y = 0; y < h; ++y) { raw[y * (w + 1)] = 0; raw.set(values.subarray(y * w, (y + 1) * w), y * (w + 1) + 1); }
   const blocks = Math.max(1, Math.ceil(raw.length / 65535));
@@ -235,14 +248,15 @@ function encodePng(values, w, h) {
   };
   const ihdr = new Uint8Array(13), dv = new DataView(ihdr.buffer);
   dv.setUint32(0, w); dv.setUint32(4, h); ihdr[8] = 8; ihdr[9] = 0; ihdr[10] = 0; ihdr[11] = 0; ihdr[12] = 0;
-  const parts = [new Uint8Array([137, 80, 78, 71, 13, 10, 26, 10]), chunk("IHDR", ihdr), chunk("IDAT", z.subarray(0, o)),
-                 chunk("IEND", new Uint8Array(0))];
+  const parts = [new Uint8Array([137, 80, 78, 71, 13, 10, 26, 10]), chunk("IHDR", ihdr)];
+  if (text) parts.push(chunk("tEXt", new TextEncoder().encode("ironkit:label-start\0" + text)));
+  parts.push(chunk("IDAT", z.subarray(0, o)), chunk("IEND", new Uint8Array(0)));
   const png = new Uint8Array(parts.reduce((s, p) => s + p.length, 0));
   let q = 0; for (const p of parts) { png.set(p, q); q += p.length; }
   return png;
 }
 function save() {
-  const blob = new Blob([encodePng(mask, W, H)], { type: "image/png" });
+  const blob = new Blob([encodePng(mask, W, H, startText())], { type: "image/png" });
   const a = document.createElement("a");
   a.href = URL.createObjectURL(blob);
   a.download = CONFIG.name + ".labels.png";
@@ -275,7 +289,7 @@ $("size").oninput = () => { brush = +$("size").value; updateBrushSize(); };
 $("overlay").onchange = compose; $("detection").onchange = compose; $("layer").onchange = compose;
 $("zoomin").onclick = () => setZoom(zoom * 1.25); $("zoomout").onclick = () => setZoom(zoom * 0.8); $("fit").onclick = fit;
 $("undo").onclick = () => { if (undo.length) { mask.set(undo.pop()); compose(); } };
-$("reset").onclick = () => { pushUndo(); mask.set(detection); compose(); };
+$("reset").onclick = () => { pushUndo(); mask.set(start); compose(); };
 $("clear").onclick = () => { pushUndo(); mask.fill(0); compose(); };
 $("save").onclick = save;
 document.addEventListener("keydown", (ev) => {
@@ -295,13 +309,14 @@ document.addEventListener("keydown", (ev) => {
 });
 
 // For tests and scripts: the state of the page.
-window.ironkitLabel = { config: CONFIG, mask, detection, encodePng, save, get zoom() { return zoom; },
-                        get saves() { return saves; }, ready: false };
+window.ironkitLabel = { config: CONFIG, mask, detection, encodePng, save, startText, get zoom() { return zoom; },
+                        get saves() { return saves; }, get detectionShown() { return detectionShown; }, ready: false };
 Promise.all([loadImage(CONFIG.layers.top), loadImage(CONFIG.layers.relief), loadImage(CONFIG.layers.detection)])
   .then(([top, relief, det]) => {
     layers.top = top; layers.relief = relief;
     for (let i = 0; i < W * H; ++i) detection[i] = det[4 * i] > 127 ? 255 : 0;
-    mask.set(detection);
+    if (CONFIG.start_from_detection) start.set(detection);  // else blind: the mask starts empty
+    mask.set(start);
     $("size").value = brush; updateBrushSize(); fit(); compose();
     window.ironkitLabel.ready = true;
   })
@@ -315,7 +330,8 @@ Promise.all([loadImage(CONFIG.layers.top), loadImage(CONFIG.layers.relief), load
 
 std::string LabelPageHtml(const LabelPageInput& input) {
   nlohmann::json config = {{"name", input.name},       {"scan", input.scan},       {"detector", input.detector},
-                           {"cols", input.cols},       {"rows", input.rows},       {"pixel_size", input.pixel_size}};
+                           {"cols", input.cols},       {"rows", input.rows},       {"pixel_size", input.pixel_size},
+                           {"start_from_detection", input.start_from_detection}};
   config["layers"] = {{"top", "data:image/png;base64," + Base64File(input.top_png)},
                       {"relief", "data:image/png;base64," + Base64File(input.relief_png)},
                       {"detection", "data:image/png;base64," + Base64File(input.detection_png)}};

@@ -35,17 +35,26 @@ struct LabelPageInput {
   std::string scan;            // scan path (shown)
   std::string top_png;         // file names of the layers (PNG), embedded as data URIs
   std::string relief_png;
-  std::string detection_png;   // 0/255 mask, grid size (the initial mask)
+  std::string detection_png;   // 0/255 mask, grid size: an overlay, off at start
   std::string detector;        // the detector that made it (shown)
+  // Blind by default (issue 23): the mask starts empty and the detection is an overlay the
+  // labeller may switch on. true = the old behaviour, the mask starts as the detection.
+  bool start_from_detection = false;
   int cols = 0, rows = 0;
   double pixel_size = 0.005;   // m (shown; sets the brush size in cm)
 };
 
 // The page: paint/erase with a brush of adjustable size, toggle the mask overlay and the
-// detection, zoom, undo, reset to the detection, clear, and save the mask as NAME.labels.png
-// (8-bit grey, 0/255, cols x rows: what eval reads, the same format as perceive's mask.png).
+// detection overlay (off at start), zoom, undo, reset to the starting mask, clear, and save the
+// mask as NAME.labels.png (8-bit grey, 0/255, cols x rows: what eval reads, the same format as
+// perceive's mask.png). The PNG records how the labels were made in its text chunk
+// "ironkit:label-start": "empty" or "detection:DETECTOR" (the starting mask), then
+// "; detection overlay never shown" or "; detection overlay shown" (LabelStartText).
 // @throws FileError when a layer cannot be read.
 std::string LabelPageHtml(const LabelPageInput& input);
+
+// The provenance text the page writes (for tests and `label --import`).
+std::string LabelStartText(bool start_from_detection, const std::string& detector, bool overlay_shown);
 
 // Base64 of a file's bytes (for data URIs). @throws FileError.
 std::string Base64File(const std::string& path);

@@ -1,5 +1,10 @@
 #include "eval/metrics.h"
 
+#include <algorithm>
+#include <limits>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
 #include "core/check.h"
 
 namespace ironkit::eval {
@@ -54,6 +59,100 @@ std::vector<std::uint8_t> DetectedInputMask(const Scan& scan, const PerceptionRe
 
 std::vector<std::uint8_t> GarmentInputMask(const Scan& scan, const PerceptionResult& result) {
   return InputMaskOf(scan, result, nullptr);
+}
+
+void RegionScoreOptions::Check() const {
+  IRONKIT_CHECK_OPTION(found_distance >= 0, "RegionScoreOptions.found_distance", found_distance, ">= 0 m");
+  IRONKIT_CHECK_OPTION(found_fraction > 0 && found_fraction <= 1, "RegionScoreOptions.found_fraction", found_fraction,
+                       "in (0, 1]");
+  IRONKIT_CHECK_OPTION(false_distance >= 0, "RegionScoreOptions.false_distance", false_distance, ">= 0 m");
+}
+
+namespace {
+
+// Distance (m) from every pixel to the nearest nonzero pixel of `set`; +inf everywhere when
+// the set is empty (OpenCV would return its own large sentinel).
+cv::Mat DistanceTo(const cv::Mat& set, double pixel_size) {
+  cv::Mat out;
+  if (cv::countNonZero(set) == 0) return cv::Mat(set.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
+  cv::Mat outside = set == 0;  // distanceTransform measures to the nearest zero pixel
+  cv::distanceTransform(outside, out, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  return out * pixel_size;
+}
+
+}  // namespace
+
+RegionScores ScoreRegions(const cv::Mat& label_ids, const cv::Mat& detected, double pixel_size, bool components,
+                          const RegionScoreOptions& options) {
+  options.Check();
+  IRONKIT_CHECK(label_ids.type() == CV_32S && detected.type() == CV_8U, "ScoreRegions: labels must be CV_32S and "
+                "the detection CV_8U");
+  IRONKIT_CHECK(label_ids.size() == detected.size(), "ScoreRegions: labels are ", label_ids.cols, "x",
+                label_ids.rows, " px but the detection ", detected.cols, "x", detected.rows);
+  IRONKIT_CHECK(pixel_size > 0, "ScoreRegions: pixel_size ", pixel_size, " must be > 0");
+  RegionScores s;
+  s.scored = true;
+  const double cm2 = pixel_size * pixel_size * 1e4;
+  cv::Mat ids = label_ids;
+  if (components) {
+    cv::Mat binary = label_ids != 0;
+    cv::connectedComponents(binary, ids, 8, CV_32S);
+  }
+  const cv::Mat to_detection = DistanceTo(detected, pixel_size);
+  const cv::Mat labelled = ids != 0;
+  const cv::Mat to_label = DistanceTo(labelled, pixel_size);
+  std::map<int, std::pair<int, int>> region;  // id -> (pixels, covered pixels)
+  for (int r = 0; r < ids.rows; ++r) {
+    for (int c = 0; c < ids.cols; ++c) {
+      const int id = ids.at<int>(r, c);
+      const bool det = detected.at<std::uint8_t>(r, c) != 0;
+      if (det) {
+        s.detected_area_cm2 += cm2;
+        if (to_label.at<float>(r, c) > options.false_distance) s.false_area_cm2 += cm2;
+      }
+      if (id == 0) continue;
+      s.labelled_area_cm2 += cm2;
+      auto& [pixels, covered] = region[id];
+      ++pixels;
+      covered += to_detection.at<float>(r, c) <= options.found_distance;
+    }
+  }
+  s.regions = static_cast<int>(region.size());
+  for (const auto& [id, counts] : region)
+    s.found += counts.second >= options.found_fraction * counts.first;
+  if (s.regions > 0) s.region_recall = double(s.found) / double(s.regions);
+  return s;
+}
+
+cv::Mat LabelIdImage(const Scan& scan, const ImageGrid& grid, const std::vector<std::uint8_t>& labels,
+                     const std::vector<std::uint16_t>& region_ids, double min_height, double max_height) {
+  IRONKIT_CHECK(labels.size() == scan.input_vertex_count, "LabelIdImage: ", labels.size(), " labels for ",
+                scan.input_vertex_count, " vertices");
+  IRONKIT_CHECK(region_ids.empty() || region_ids.size() == labels.size(), "LabelIdImage: ", region_ids.size(),
+                " region ids for ", labels.size(), " labels");
+  cv::Mat ids(grid.rows, grid.cols, CV_32S, cv::Scalar(0));
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const std::uint32_t v = scan.input_index[i];
+    if (!labels[v]) continue;
+    const Eigen::Vector3d p = grid.board_from_scan * scan.points[i].cast<double>();
+    if (p.z() < min_height || p.z() > max_height) continue;
+    const Eigen::Vector2i px = grid.PixelOf(p.x(), p.y());
+    if (!grid.Contains(px.x(), px.y())) continue;
+    ids.at<int>(px.y(), px.x()) = region_ids.empty() ? 1 : std::max<int>(1, region_ids[v]);
+  }
+  return ids;
+}
+
+RegionScores ScoreResultRegions(const Scan& scan, const PerceptionResult& result,
+                                const std::vector<std::uint8_t>& labels,
+                                const std::vector<std::uint16_t>& region_ids, double min_height,
+                                double max_height, const RegionScoreOptions& options) {
+  if (result.grid.cols <= 0 || result.grid.rows <= 0) return {};
+  const cv::Mat ids = LabelIdImage(scan, result.grid, labels, region_ids, min_height, max_height);
+  cv::Mat detected = result.wrinkle_region;
+  if (detected.empty() || detected.size() != ids.size() || detected.type() != CV_8U)
+    detected = cv::Mat(ids.size(), CV_8U, cv::Scalar(0));
+  return ScoreRegions(ids, detected, result.grid.pixel_size, /*components=*/region_ids.empty(), options);
 }
 
 }  // namespace ironkit::eval

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
 
@@ -41,5 +42,46 @@ std::vector<std::uint8_t> DetectedInputMask(const Scan& scan, const PerceptionRe
 
 // Per input vertex: 1 for the result's garment points (for segmentation scores).
 std::vector<std::uint8_t> GarmentInputMask(const Scan& scan, const PerceptionResult& result);
+
+// Scores that suit hand labels (traced creases, issue 22): per labelled REGION rather than per
+// vertex, with distances in the board plane, so a detection beside a hand-drawn line still
+// counts and a label drawn a little wide costs nothing. Computed on the top-view grid.
+struct RegionScoreOptions {
+  double found_distance = 0.01;   // m: a labelled pixel is covered when a detection is this near
+  double found_fraction = 0.5;    // a region is found when >= this share of its pixels is covered
+  double false_distance = 0.02;   // m: detected pixels farther than this from every label are false
+  void Check() const;
+};
+
+struct RegionScores {
+  bool scored = false;   // false when the run had no grid (no plane): nothing could be projected
+  int regions = 0;       // labelled regions
+  int found = 0;         // of those, found (RegionScoreOptions)
+  std::optional<double> region_recall;  // found / regions; none when there is no region
+  double false_area_cm2 = 0.0;     // detected area farther than false_distance from every label
+  double detected_area_cm2 = 0.0;  // all detected area
+  double labelled_area_cm2 = 0.0;  // all labelled area
+};
+
+// label_ids: CV_32S, 0 = not labelled, k > 0 = region k (pixels of one id form one region even
+// when they are not connected: one traced crease). With `components`, ids are ignored and the
+// regions are the 8-connected components of the labelled pixels. detected: CV_8U, nonzero =
+// detected. Distances are between pixel centres (pixel_size m), exact Euclidean.
+// @throws Error on sizes/types that differ or invalid options.
+RegionScores ScoreRegions(const cv::Mat& label_ids, const cv::Mat& detected, double pixel_size,
+                          bool components, const RegionScoreOptions& options = {});
+
+// The labels on a result's top-view grid (CV_32S): each labelled input vertex whose board-frame
+// height is in [min_height, max_height] marks its pixel with its region id (region_ids, per
+// input vertex) or 1 when region_ids is empty.
+cv::Mat LabelIdImage(const Scan& scan, const ImageGrid& grid, const std::vector<std::uint8_t>& labels,
+                     const std::vector<std::uint16_t>& region_ids, double min_height, double max_height);
+
+// The region scores of one perception result (its wrinkle_region on its grid) against
+// per-vertex labels: regions from region_ids when given, else connected components.
+RegionScores ScoreResultRegions(const Scan& scan, const PerceptionResult& result,
+                                const std::vector<std::uint8_t>& labels,
+                                const std::vector<std::uint16_t>& region_ids, double min_height,
+                                double max_height, const RegionScoreOptions& options = {});
 
 }  // namespace ironkit::eval

@@ -13,6 +13,7 @@
 #include "core/check.h"
 #include "eval/paper_claims.h"
 #include "eval/policy.h"
+#include "eval/results_log.h"
 #include "perception/detectors.h"
 
 namespace ironkit::eval {
@@ -145,6 +146,63 @@ std::string ClaimStatement(const DatasetEval& eval) {
   return out;
 }
 
+// Region recall and false area (issue 22: metrics that suit hand labels) and the labels'
+// provenance: one table per scan and descriptor, the means with their n.
+void AppendRegionSection(const DatasetEval& eval, std::vector<Block>& doc) {
+  doc.push_back(Heading(2, "Region recall and false area"));
+  doc.push_back(Text(
+      "Per labelled region (a traced crease's id, else a connected region of the labels on the top-view "
+      "grid): found when >= 50 % of its pixels have a detection within 1 cm. False area = detected area "
+      "farther than 2 cm from every label (on a scan labelled without wrinkles, all detected area). "
+      "Recall's mean is over the scans with >= 1 region, the false area's over all scored scans; n beside each."));
+  Table rs;
+  rs.header = {"Descriptor", "Regions found", "Mean region recall (%)", "Mean false area (cm²)",
+               "Mean false area, scans without labels (cm²)"};
+  for (const std::string& d : eval.descriptors) {
+    const RegionSummary& r = eval.summary.at(d).regions;
+    rs.rows.push_back({DisplayName(d), std::to_string(r.found) + " / " + std::to_string(r.regions),
+                       WithCount(Pct(r.mean_region_recall), r.region_scans),
+                       WithCount(Num(r.mean_false_area_cm2, "%.1f"), r.scans),
+                       WithCount(Num(r.mean_false_area_flat_cm2, "%.1f"), r.flat_scans)});
+  }
+  doc.push_back(TableBlock(rs));
+  Table per;
+  per.header = {"Scan", "Label provenance"};
+  for (const std::string& d : eval.descriptors) {
+    per.header.push_back(DisplayName(d) + " found");
+    per.header.push_back(DisplayName(d) + " false (cm²)");
+  }
+  for (const ScanEval& s : eval.scans) {
+    std::vector<std::string> row{s.entry.name, s.label_provenance.empty() ? "unknown" : s.label_provenance};
+    for (const std::string& d : eval.descriptors) {
+      auto it = s.descriptors.find(d);
+      const bool ok = s.evaluated && it != s.descriptors.end() && it->second.regions.scored;
+      const RegionScores* r = ok ? &it->second.regions : nullptr;
+      row.push_back(r ? std::to_string(r->found) + " / " + std::to_string(r->regions) : "-");
+      row.push_back(r ? Fmt("%.1f", r->false_area_cm2) : "-");
+    }
+    per.rows.push_back(row);
+  }
+  doc.push_back(TableBlock(per));
+}
+
+json RegionSummaryJson(const RegionSummary& r) {
+  return {{"mean_region_recall", OrNull(r.mean_region_recall)},
+          {"region_scans", r.region_scans},
+          {"mean_false_area_cm2", OrNull(r.mean_false_area_cm2)},
+          {"scans", r.scans},
+          {"mean_false_area_flat_cm2", OrNull(r.mean_false_area_flat_cm2)},
+          {"flat_scans", r.flat_scans},
+          {"regions", r.regions},
+          {"found", r.found}};
+}
+
+std::string RegionCsv(const RegionScores& r) {
+  if (!r.scored) return ",,,,";
+  return std::to_string(r.regions) + ',' + std::to_string(r.found) + ',' + CsvNum(r.region_recall) + ',' +
+         CsvNum(r.false_area_cm2) + ',' + CsvNum(r.detected_area_cm2);
+}
+
 std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in) {
   std::vector<Block> doc;
   doc.push_back(Heading(1, "ironkit evaluation: " + eval.dataset.name));
@@ -269,6 +327,8 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
               "thresholds.";
   }
   doc.push_back(Text(tuning));
+
+  AppendRegionSection(eval, doc);
 
   // Per-scan details.
   doc.push_back(Heading(2, "Per-scan results"));
@@ -471,7 +531,8 @@ json ScoresJson(const DescriptorEval& d) {
           {"message", d.message},
           {"detected_points", d.scores.detected},
           {"lower_threshold", d.thresholds.lower},
-          {"upper_threshold", d.thresholds.upper}};
+          {"upper_threshold", d.thresholds.upper},
+          {"regions", RegionScoresToJson(d.regions)}};
 }
 
 }  // namespace
@@ -499,6 +560,7 @@ json ResultsJson(const DatasetEval& eval, const ReportInputs& in) {
                {"garment_points", s.garment_points},
                {"labelled_points", s.evaluated ? json(s.labelled_points) : json(nullptr)},
                {"label_source", s.label_source},
+               {"label_provenance", s.label_provenance},
                {"segmentation_jsi", OrNull(s.segmentation_jsi)}};
     json ds = json::object();
     for (const auto& [name, d] : s.descriptors) ds[name] = ScoresJson(d);
@@ -522,6 +584,7 @@ json ResultsJson(const DatasetEval& eval, const ReportInputs& in) {
                      {"f1_scans", s.f1_scans},
                      {"time_scans", s.time_scans},
                      {"total_time_scans", s.total_time_scans}};
+    summary[name]["regions"] = RegionSummaryJson(s.regions);
   }
   j["summary"] = summary;
   const GarmentSummary garment = SummarizeGarment(eval.scans);
@@ -534,7 +597,8 @@ std::string ResultsCsv(const DatasetEval& eval) {
   std::ostringstream csv;
   csv << "scan,file,scan_status,points,garment_points,garment_iou,labelled_points,descriptor,status,jsi,"
          "precision,recall,f1,wrinkleness,descriptor_time_s,total_time_s,lower_threshold,"
-         "upper_threshold\n";
+         "upper_threshold,regions,regions_found,region_recall,false_area_cm2,detected_area_cm2,"
+         "label_provenance\n";
   for (const ScanEval& s : eval.scans) {
     for (const std::string& d : eval.descriptors) {
       auto it = s.descriptors.find(d);
@@ -547,7 +611,7 @@ std::string ResultsCsv(const DatasetEval& eval) {
           << CsvNum(e.scores.recall) << ',' << CsvNum(e.scores.f1) << ','
           << CsvNum(e.wrinkleness) << ',' << CsvNum(e.descriptor_time_s) << ','
           << CsvNum(e.total_time_s) << ',' << CsvNum(e.thresholds.lower) << ','
-          << CsvNum(e.thresholds.upper) << '\n';
+          << CsvNum(e.thresholds.upper) << ',' << RegionCsv(e.regions) << ',' << CsvText(s.label_provenance) << '\n';
     }
   }
   return csv.str();

@@ -154,6 +154,29 @@ std::vector<std::string> JsonDifferences(const json& a, const json& b, std::size
   return out;
 }
 
+json RegionScoresToJson(const RegionScores& r) {
+  if (!r.scored) return nullptr;
+  return {{"regions", r.regions},
+          {"found", r.found},
+          {"region_recall", r.region_recall ? json(*r.region_recall) : json(nullptr)},
+          {"false_area_cm2", r.false_area_cm2},
+          {"detected_area_cm2", r.detected_area_cm2},
+          {"labelled_area_cm2", r.labelled_area_cm2}};
+}
+
+RegionScores RegionScoresFromJson(const json& j) {
+  RegionScores r;
+  if (!j.is_object()) return r;
+  r.scored = true;
+  r.regions = j.at("regions").get<int>();
+  r.found = j.at("found").get<int>();
+  if (j.contains("region_recall") && !j["region_recall"].is_null()) r.region_recall = j["region_recall"].get<double>();
+  r.false_area_cm2 = j.at("false_area_cm2").get<double>();
+  r.detected_area_cm2 = j.at("detected_area_cm2").get<double>();
+  r.labelled_area_cm2 = j.at("labelled_area_cm2").get<double>();
+  return r;
+}
+
 json ScanEvalToJson(const ScanEval& s, const std::string& out_dir) {
   json ds = json::object();
   for (const auto& [name, d] : s.descriptors) {
@@ -166,7 +189,8 @@ json ScanEvalToJson(const ScanEval& s, const std::string& out_dir) {
                 {"lower_threshold", d.thresholds.lower},
                 {"upper_threshold", d.thresholds.upper},
                 {"garment_points", d.garment_points},
-                {"sweep_reproduces_run", d.sweep_reproduces_run}};
+                {"sweep_reproduces_run", d.sweep_reproduces_run},
+                {"regions", RegionScoresToJson(d.regions)}};
     if (!d.sweep.empty()) {
       json sweep = json::array();
       for (const Scores& sc : d.sweep) sweep.push_back(ScoresToJson(sc));
@@ -187,6 +211,7 @@ json ScanEvalToJson(const ScanEval& s, const std::string& out_dir) {
           {"garment_points", s.garment_points},
           {"labelled_points", s.labelled_points},
           {"label_source", s.label_source},
+          {"label_provenance", s.label_provenance},
           {"segmentation_jsi", OrNull(s.segmentation_jsi)},
           {"evaluated", s.evaluated},
           {"figures", figures},
@@ -203,6 +228,7 @@ ScanEval ScanEvalFromJson(const json& j, const DatasetScan& entry, const std::st
     s.garment_points = j.at("garment_points").get<std::size_t>();
     s.labelled_points = j.at("labelled_points").get<std::size_t>();
     s.label_source = j.at("label_source").get<std::string>();
+    s.label_provenance = j.value("label_provenance", std::string());
     s.segmentation_jsi = OptDouble(j, "segmentation_jsi");
     s.evaluated = j.at("evaluated").get<bool>();
     for (const json& f : j.at("figures")) {
@@ -221,6 +247,7 @@ ScanEval ScanEvalFromJson(const json& j, const DatasetScan& entry, const std::st
       d.thresholds = {o.at("lower_threshold").get<double>(), o.at("upper_threshold").get<double>()};
       d.garment_points = o.at("garment_points").get<std::size_t>();
       d.sweep_reproduces_run = o.at("sweep_reproduces_run").get<bool>();
+      if (o.contains("regions")) d.regions = RegionScoresFromJson(o.at("regions"));
       if (o.contains("sweep"))
         for (const json& sc : o.at("sweep")) d.sweep.push_back(ScoresFromJson(sc));
       s.descriptors[it.key()] = std::move(d);

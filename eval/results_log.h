@@ -19,6 +19,11 @@
 
 namespace ironkit::eval {
 
+// Region scores (eval/metrics.h) as JSON and back; a missing/null object reads as not scored
+// (results logs written before region scores existed).
+nlohmann::json RegionScoresToJson(const RegionScores& r);
+RegionScores RegionScoresFromJson(const nlohmann::json& j);
+
 // --- shards ---
 struct ShardSpec {
   int index = 1;  // 1-based

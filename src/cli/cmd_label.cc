@@ -66,6 +66,9 @@ int Import(const std::string& mask, const std::string& input, const std::string&
   if (!f) throw FileError(out, "cannot open for writing");
   f << "# ironkit label --import " << fs::path(mask).filename().string() << ": one label per input vertex of "
     << scan_path << " (1 = wrinkle)\n";
+  // How the mask was started (blind or from a detection), as the page recorded it; eval reports it.
+  const std::string start = eval::PngText(mask, "ironkit:label-start");
+  f << "# label-start: " << (start.empty() ? "unknown (the mask carries no ironkit:label-start text)" : start) << "\n";
   for (const std::uint8_t v : labels.per_vertex) f << static_cast<int>(v) << "\n";
   if (!f) throw FileError(out, "write failed");
   std::printf("%s: %zu of %zu vertices labelled (from %s over the grid of %s)\n", out.c_str(), labels.count(),
@@ -78,9 +81,11 @@ int Import(const std::string& mask, const std::string& input, const std::string&
 int RunLabel(int argc, char** argv) {
   CLI::App app{
       "Write a labelling page for a scan: the top view of the garment in the board frame (the grid of\n"
-      "eval's PNG-mask labels, recorded in DIR/NAME.result.json), the current detection as the initial\n"
-      "mask, and DIR/label.html, a self-contained page (no server, no network) to paint and erase the\n"
-      "wrinkles and save NAME.labels.png. Put NAME.labels.png and NAME.result.json beside the scan for\n"
+      "eval's PNG-mask labels, recorded in DIR/NAME.result.json) and DIR/label.html, a self-contained page\n"
+      "(no server, no network) to paint and erase the wrinkles and save NAME.labels.png. Blind by default:\n"
+      "the mask starts EMPTY and the current detection is an overlay, off at start, that the labeller may\n"
+      "switch on (--start-from-detection starts from the detection instead); the saved PNG records which\n"
+      "(text \"ironkit:label-start\"), and eval reports it. Put NAME.labels.png and NAME.result.json beside the scan for\n"
       "`ironkit eval`, or turn the mask into per-vertex labels (NAME.labels.txt beside the scan, which\n"
       "outlive a change of grid) with:\n"
       "  ironkit label --import NAME.labels.png DIR [-o FILE|DIR]\n"
@@ -95,7 +100,11 @@ int RunLabel(int argc, char** argv) {
   app.add_option("INPUT", input, "scan, perceive output folder, or (with --import) the label folder")->required();
   app.add_option("-o,--output", outdir, "output folder (with --import: the labels file or folder; default beside the scan)");
   app.add_option("--import", mask, "turn a saved mask NAME.labels.png into per-vertex NAME.labels.txt");
-  app.add_option("--detector", detector, "wrinkle detector of the initial mask (default height)");
+  app.add_option("--detector", detector, "wrinkle detector of the detection overlay (default height)");
+  bool start_from_detection = false;
+  app.add_flag("--start-from-detection", start_from_detection,
+               "start the mask from the detection (anchors the labels to the detector they will judge; "
+               "default: an empty mask)");
   app.add_option("--config", config, "perception options JSON when INPUT is a scan");
   app.add_option("--set", settings, "override one perception option (repeatable)");
   app.add_option("--up", up, kUpOptionHelp);
@@ -186,6 +195,7 @@ int RunLabel(int argc, char** argv) {
   page.relief_png = out(name + ".relief.png");
   page.detection_png = out(name + ".detection.png");
   page.detector = detector_name;
+  page.start_from_detection = start_from_detection;
   page.cols = grid.cols;
   page.rows = grid.rows;
   page.pixel_size = grid.pixel_size;
@@ -195,9 +205,9 @@ int RunLabel(int argc, char** argv) {
     f << eval::LabelPageHtml(page);
   }
   if (!quiet) {
-    std::printf("  top view %dx%d px of %.1f mm (%d px with cloth, %s), detection %d px (%s)\n", grid.cols, grid.rows,
+    std::printf("  top view %dx%d px of %.1f mm (%d px with cloth, %s), detection %d px (%s), mask starts %s\n", grid.cols, grid.rows,
                 grid.pixel_size * 1000, top.filled_pixels, top.from_colors ? "colour" : "relief: no colours",
-                cv::countNonZero(det), detector_name.c_str());
+                cv::countNonZero(det), detector_name.c_str(), start_from_detection ? "from the detection" : "empty (blind)");
     std::printf("  open %s in a browser; save writes %s.labels.png; then put it beside the scan with %s,\n"
                 "  or: ironkit label --import %s.labels.png %s\n",
                 out("label.html").c_str(), name.c_str(), out(name + ".result.json").c_str(), name.c_str(),
