@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <map>
+#include <set>
 #include <opencv2/imgproc.hpp>
 
 #include "core/check.h"
@@ -70,14 +71,14 @@ void RegionScoreOptions::Check() const {
 
 namespace {
 
-// Distance (m) from every pixel to the nearest nonzero pixel of `set`; +inf everywhere when
-// the set is empty (OpenCV would return its own large sentinel).
-cv::Mat DistanceTo(const cv::Mat& set, double pixel_size) {
-  cv::Mat out;
+// Distance (px, exact Euclidean between pixel centres) from every pixel to the nearest nonzero
+// pixel of `set`; +inf everywhere when the set is empty (OpenCV would return its own sentinel).
+cv::Mat DistanceTo(const cv::Mat& set) {
   if (cv::countNonZero(set) == 0) return cv::Mat(set.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
   cv::Mat outside = set == 0;  // distanceTransform measures to the nearest zero pixel
+  cv::Mat out;
   cv::distanceTransform(outside, out, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  return out * pixel_size;
+  return out;
 }
 
 }  // namespace
@@ -98,9 +99,13 @@ RegionScores ScoreRegions(const cv::Mat& label_ids, const cv::Mat& detected, dou
     cv::Mat binary = label_ids != 0;
     cv::connectedComponents(binary, ids, 8, CV_32S);
   }
-  const cv::Mat to_detection = DistanceTo(detected, pixel_size);
+  // Thresholds in pixels; a pixel exactly at the distance is within it (1e-4 px of slack for
+  // the rounding of metres to pixels).
+  const double found_px = options.found_distance / pixel_size + 1e-4;
+  const double false_px = options.false_distance / pixel_size + 1e-4;
+  const cv::Mat to_detection = DistanceTo(detected);
   const cv::Mat labelled = ids != 0;
-  const cv::Mat to_label = DistanceTo(labelled, pixel_size);
+  const cv::Mat to_label = DistanceTo(labelled);
   std::map<int, std::pair<int, int>> region;  // id -> (pixels, covered pixels)
   for (int r = 0; r < ids.rows; ++r) {
     for (int c = 0; c < ids.cols; ++c) {
@@ -108,13 +113,13 @@ RegionScores ScoreRegions(const cv::Mat& label_ids, const cv::Mat& detected, dou
       const bool det = detected.at<std::uint8_t>(r, c) != 0;
       if (det) {
         s.detected_area_cm2 += cm2;
-        if (to_label.at<float>(r, c) > options.false_distance) s.false_area_cm2 += cm2;
+        if (to_label.at<float>(r, c) > false_px) s.false_area_cm2 += cm2;
       }
       if (id == 0) continue;
       s.labelled_area_cm2 += cm2;
       auto& [pixels, covered] = region[id];
       ++pixels;
-      covered += to_detection.at<float>(r, c) <= options.found_distance;
+      covered += to_detection.at<float>(r, c) <= found_px;
     }
   }
   s.regions = static_cast<int>(region.size());
@@ -147,12 +152,26 @@ RegionScores ScoreResultRegions(const Scan& scan, const PerceptionResult& result
                                 const std::vector<std::uint8_t>& labels,
                                 const std::vector<std::uint16_t>& region_ids, double min_height,
                                 double max_height, const RegionScoreOptions& options) {
-  if (result.grid.cols <= 0 || result.grid.rows <= 0) return {};
-  const cv::Mat ids = LabelIdImage(scan, result.grid, labels, region_ids, min_height, max_height);
-  cv::Mat detected = result.wrinkle_region;
-  if (detected.empty() || detected.size() != ids.size() || detected.type() != CV_8U)
-    detected = cv::Mat(ids.size(), CV_8U, cv::Scalar(0));
-  return ScoreRegions(ids, detected, result.grid.pixel_size, /*components=*/region_ids.empty(), options);
+  // Named regions (ids) count even where none of their vertices reaches the result's grid (a
+  // crease on cloth the segmentation left out, or no plane at all): they are regions not found.
+  std::set<int> named;
+  if (!region_ids.empty())
+    for (std::size_t v = 0; v < labels.size() && v < region_ids.size(); ++v)
+      if (labels[v]) named.insert(std::max<int>(1, region_ids[v]));
+  RegionScores s;
+  if (result.grid.cols > 0 && result.grid.rows > 0) {
+    const cv::Mat ids = LabelIdImage(scan, result.grid, labels, region_ids, min_height, max_height);
+    cv::Mat detected = result.wrinkle_region;
+    if (detected.empty() || detected.size() != ids.size() || detected.type() != CV_8U)
+      detected = cv::Mat(ids.size(), CV_8U, cv::Scalar(0));
+    s = ScoreRegions(ids, detected, result.grid.pixel_size, /*components=*/region_ids.empty(), options);
+  } else if (region_ids.empty()) {
+    return s;  // no grid to find connected regions on: not scored
+  }
+  s.scored = true;
+  s.regions = std::max<int>(s.regions, static_cast<int>(named.size()));
+  s.region_recall = s.regions > 0 ? std::optional<double>(double(s.found) / double(s.regions)) : std::nullopt;
+  return s;
 }
 
 }  // namespace ironkit::eval

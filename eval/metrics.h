@@ -78,7 +78,8 @@ cv::Mat LabelIdImage(const Scan& scan, const ImageGrid& grid, const std::vector<
                      const std::vector<std::uint16_t>& region_ids, double min_height, double max_height);
 
 // The region scores of one perception result (its wrinkle_region on its grid) against
-// per-vertex labels: regions from region_ids when given, else connected components.
+// per-vertex labels: regions from region_ids when given (every id counts, also one whose
+// vertices all fall outside the grid: not found), else connected components on the grid.
 RegionScores ScoreResultRegions(const Scan& scan, const PerceptionResult& result,
                                 const std::vector<std::uint8_t>& labels,
                                 const std::vector<std::uint16_t>& region_ids, double min_height,

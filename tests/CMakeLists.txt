@@ -47,6 +47,13 @@ add_test(NAME browser_label_page
     ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/browser_label_page)
 set_tests_properties(browser_label_page PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# The real development set (datasets/real-dev: real frames in ../shared, blind hand labels in the
+# project) scored with every detector; skipped (77) when ../shared/data/real is absent.
+add_test(NAME eval_real_dev
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/real_dev_test.sh $<TARGET_FILE:ironkit>
+    ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/eval_real_dev)
+set_tests_properties(eval_real_dev PROPERTIES LABELS real SKIP_RETURN_CODE 77 TIMEOUT 1800)
+
 # The README walkthrough (frames -> label -> import -> check -> eval) on generated frames.
 if(TARGET ironkit_synth)
   add_executable(write_frames tools/write_frames.cc)

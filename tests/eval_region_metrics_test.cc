@@ -4,13 +4,14 @@
 
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
+#include <iterator>
 
 #include "core/check.h"
 #include "core/scan.h"
 #include "eval/dataset.h"
 #include "eval/evaluate.h"
 #include "eval/metrics.h"
+#include "io/image_io.h"
 
 namespace ironkit::eval {
 namespace {
@@ -174,7 +175,7 @@ TEST_F(VertexLabels, ImagePixelIsTheVertexAndItsValueTheRegion) {
   img.at<std::uint8_t>(0, 1) = 3;  // vertex 1, region 3
   img.at<std::uint8_t>(2, 5) = 7;  // vertex 17, region 7
   const std::string png = (dir_ / "s.vertex_labels.png").string();
-  ASSERT_TRUE(cv::imwrite(png, img));
+  WriteImage(png, img);
   const Labels l = LabelsFromVertexImage(GridScan(), png);
   ASSERT_EQ(l.status, LabelStatus::kOk) << l.message;
   EXPECT_EQ(l.count(), 2u);
@@ -184,7 +185,7 @@ TEST_F(VertexLabels, ImagePixelIsTheVertexAndItsValueTheRegion) {
   EXPECT_EQ(l.region_ids[17], 7);
   EXPECT_EQ(l.source, "vertex_png:s.vertex_labels.png");
   // Wrong size: a status naming the file and both counts.
-  ASSERT_TRUE(cv::imwrite(png, cv::Mat(4, 5, CV_8U, cv::Scalar(0))));
+  WriteImage(png, cv::Mat(4, 5, CV_8U, cv::Scalar(0)));
   const Labels bad = LabelsFromVertexImage(GridScan(), png);
   EXPECT_EQ(bad.status, LabelStatus::kWrongLength);
   EXPECT_NE(bad.message.find("s.vertex_labels.png"), std::string::npos);
@@ -219,8 +220,10 @@ TEST_F(VertexLabels, DatasetReferencesAFrameOutsideItsFolderAndSaysWhenItIsAbsen
 TEST_F(VertexLabels, ProvenanceComesFromThePngTextOrTheManifest) {
   // A PNG with a tEXt chunk written by hand (keyword NUL text): what the label page saves.
   cv::Mat img(4, 6, CV_8U, cv::Scalar(0));
-  std::vector<std::uint8_t> bytes;
-  ASSERT_TRUE(cv::imencode(".png", img, bytes));
+  const std::string plain = (dir_ / "plain.png").string();
+  WriteImage(plain, img);
+  std::ifstream in(plain, std::ios::binary);
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string body = std::string("ironkit:label-start") + '\0' + "empty";
   std::vector<std::uint8_t> chunk = {0, 0, 0, static_cast<std::uint8_t>(body.size()), 't', 'E', 'X', 't'};
   chunk.insert(chunk.end(), body.begin(), body.end());
@@ -236,11 +239,37 @@ TEST_F(VertexLabels, ProvenanceComesFromThePngTextOrTheManifest) {
   entry.label_dir = (dir_ / "ds").string();
   EXPECT_EQ(LoadLabels(GridScan(), entry, {}).provenance, "empty");
   // Without a text chunk: dataset.json's label_provenance for the scan.
-  ASSERT_TRUE(cv::imwrite(png, img));
+  WriteImage(png, img);
   entry.metadata_json = R"({"label_provenance": "hand traces, blind"})";
   const Labels l = LoadLabels(GridScan(), entry, {});
   EXPECT_EQ(l.status, LabelStatus::kOk);
   EXPECT_EQ(l.provenance, "hand traces, blind");
+}
+
+TEST(RegionMetrics, NamedRegionOutsideTheGridCountsAsNotFound) {
+  // 24 vertices on a 6 x 4 cm patch; a result grid covering only x < 3 cm (3 columns of 1 cm).
+  Scan scan = GridScan();
+  PerceptionResult result;
+  result.grid.pixel_size = 0.01;
+  result.grid.origin_x = -0.005;
+  result.grid.origin_y = 0.005;  // rows go toward -y: vertex 0 (y = 0) is in row 0
+  result.grid.cols = 3;
+  result.grid.rows = 4;
+  result.wrinkle_region = cv::Mat(4, 3, CV_8U, cv::Scalar(0));
+  result.wrinkle_region.at<std::uint8_t>(0, 0) = 255;
+  std::vector<std::uint8_t> labels(24, 0);
+  std::vector<std::uint16_t> ids(24, 0);
+  labels[0] = 1, ids[0] = 1;  // at (0, 0): in the grid, detected
+  labels[5] = 1, ids[5] = 2;  // at (5 cm, 0): outside the grid
+  const RegionScores s = ScoreResultRegions(scan, result, labels, ids, -1, 1);
+  EXPECT_EQ(s.regions, 2);
+  EXPECT_EQ(s.found, 1);
+  EXPECT_DOUBLE_EQ(*s.region_recall, 0.5);
+  // No grid at all (no plane): both regions count, none found.
+  const RegionScores none = ScoreResultRegions(scan, PerceptionResult{}, labels, ids, -1, 1);
+  EXPECT_TRUE(none.scored);
+  EXPECT_EQ(none.regions, 2);
+  EXPECT_EQ(none.found, 0);
 }
 
 }  // namespace

@@ -1,16 +1,19 @@
 // Drives Debian's chromium (headless, through puppeteer-core) against a label.html written by
-// `ironkit label`: clears the initial mask, paints one stroke with the mouse, saves, and checks
-// the downloaded PNG's pixels (decoded by the browser from a data URI, independently of the
-// page's encoder). Writes a screenshot of the page with the stroke.
-//   node label_page.js LABEL_HTML DOWNLOAD_DIR SCREENSHOT.png RESULT.json
-// Exit 0 when every check passed; prints one line per check.
+// `ironkit label`: checks that the page starts blind (an EMPTY mask, the detection overlay off),
+// paints one stroke with the mouse, saves, and checks the downloaded PNG's pixels (decoded by the
+// browser from a data URI, independently of the page's encoder) and its provenance text.
+// Writes a screenshot of the page with the stroke.
+//   node label_page.js LABEL_HTML DOWNLOAD_DIR SCREENSHOT.png RESULT.json [--from-detection]
+// With --from-detection (a page written with `label --start-from-detection`) it only checks that
+// the mask starts as the detection. Exit 0 when every check passed; prints one line per check.
 "use strict";
 const fs = require("fs");
 const os = require("os");
 const path = require("path");
 const puppeteer = require("puppeteer-core");
 
-const [html, downloadDir, screenshot, resultFile] = process.argv.slice(2);
+const [html, downloadDir, screenshot, resultFile, mode] = process.argv.slice(2);
+const fromDetection = mode === "--from-detection";
 if (!resultFile) {
   console.error("usage: node label_page.js LABEL_HTML DOWNLOAD_DIR SCREENSHOT.png RESULT.json");
   process.exit(2);
@@ -47,7 +50,20 @@ function check(ok, what) {
     const cfg = await page.evaluate(() => window.ironkitLabel.config);
     const initial = await page.evaluate(() => window.ironkitLabel.mask.reduce((s, v) => s + (v ? 1 : 0), 0));
     const detected = await page.evaluate(() => window.ironkitLabel.detection.reduce((s, v) => s + (v ? 1 : 0), 0));
-    check(initial === detected, `initial mask is the detection (${initial} px of ${cfg.cols}x${cfg.rows})`);
+    check(detected > 0, `the scan has a detection to hide (${detected} px)`);
+    const overlayOn = await page.$eval("#detection", (el) => el.checked);
+    if (fromDetection) {
+      check(initial === detected, `--start-from-detection: the mask starts as the detection (${initial} px)`);
+      check(!overlayOn, "the detection overlay is off at start");
+      console.log(failures ? `${failures} check(s) failed` : "all checks passed");
+      await browser.close();
+      fs.rmSync(profile, { recursive: true, force: true });
+      process.exit(failures ? 1 : 0);
+    }
+    // Blind labelling (issue 23): the mask starts empty and the detection overlay is off.
+    check(initial === 0, `the mask starts empty (${initial} px; the detection has ${detected})`);
+    check(!overlayOn, "the detection overlay is off at start");
+    check(cfg.start_from_detection === false, "the page says it starts empty");
 
     // Clear, set the brush to 3 px, paint a horizontal stroke across the middle of the grid.
     await page.click("#clear");
@@ -71,11 +87,11 @@ function check(ok, what) {
     await page.mouse.down();
     for (let k = 1; k <= 20; ++k) await page.mouse.move(...at(c0 + (c1 - c0) * k / 20, row));
     await page.mouse.up();
-    // Zoom in and out, toggle detection off for the screenshot of the stroke.
+    // Zoom in and out; the screenshot shows the stroke (the detection overlay still off).
     await page.click("#zoomin");
     await page.click("#zoomout");
-    await page.click("#detection");
     await page.screenshot({ path: screenshot });
+    check(!(await page.evaluate(() => window.ironkitLabel.detectionShown)), "the detection was never shown");
 
     // Save: a download of NAME.labels.png.
     const target = path.join(downloadDir, cfg.name + ".labels.png");
@@ -116,6 +132,12 @@ function check(ok, what) {
     check(v(mid, row - 6) === 0 && v(mid, row + 6) === 0 && v(c0 - 6, row) === 0 && v(c1 + 6, row) === 0,
           "6 px outside the stroke is 0");
     check(png[25] === 0 && png[24] === 8, "PNG colour type 0 (grey), 8 bit");
+    const text = png.includes(Buffer.from("ironkit:label-start\0empty; detection overlay never shown"));
+    check(text, "PNG text records the start: \"empty; detection overlay never shown\"");
+    // Switching the overlay on is recorded too (and shows the detection's outline on the canvas).
+    await page.click("#detection");
+    const shown = await page.evaluate(() => [window.ironkitLabel.detectionShown, window.ironkitLabel.startText()]);
+    check(shown[0] && shown[1] === "empty; detection overlay shown", `after switching the overlay on: "${shown[1]}"`);
     check(requests.length === 0, `no network request (${requests.length}: ${requests.slice(0, 3).join(", ")})`);
     check(errors.length === 0, `no page error (${errors.join("; ")})`);
     fs.writeFileSync(resultFile, JSON.stringify({ painted, row, c0, c1, brush: 3, cols: cfg.cols, rows: cfg.rows, name: cfg.name }));
