@@ -230,7 +230,9 @@ TEST(SynthGarments, HouseholdMixesStructureThatIsNeverLabelled) {
     if (s.structure.empty()) continue;
     // The structure never shows in the labels: a structured household garment without
     // wrinkles is labelled flat.
-    if (s.wrinkles.empty()) EXPECT_EQ(ComputeLabelGrid(s).labelled_cells, 0u);
+    if (s.wrinkles.empty()) {
+      EXPECT_EQ(ComputeLabelGrid(s).labelled_cells, 0u);
+    }
   }
   EXPECT_GE(structured, 6);
   EXPECT_LE(structured, 18);

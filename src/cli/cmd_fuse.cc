@@ -113,8 +113,11 @@ int RunFuse(int argc, char** argv) {
     }
     given = fusion::PosesForFrames(seq, fusion::ReadTumPoses(poses_path), poses_path, seq_options.max_time_difference);
   }
-  // Fail on an unwritable output before the work, not after.
+  // Fail on an unwritable output before the work, not after; its folder is made as perceive's -o is.
   {
+    std::error_code ec;
+    const std::filesystem::path parent = std::filesystem::path(out_path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
     std::FILE* f = std::fopen(out_path.c_str(), "ab");
     if (!f) throw FileError(out_path, "cannot write");
     std::fclose(f);
