@@ -18,7 +18,6 @@ void HeightDetectorOptions::Check() const {
   IRONKIT_CHECK_OPTION(relief_smoothing >= 0, "height.relief_smoothing", relief_smoothing, ">= 0");
   IRONKIT_CHECK_OPTION(seed_height > 0, "height.seed_height", seed_height, "> 0");
   IRONKIT_CHECK_OPTION(extent_fraction > 0 && extent_fraction < 1, "height.extent_fraction", extent_fraction, "in (0, 1)");
-  IRONKIT_CHECK_OPTION(peak_radius > 0 && peak_radius <= 1, "height.peak_radius", peak_radius, "in (0, 1] m");
 }
 
 namespace {
@@ -90,54 +89,29 @@ double ReliefNoise(const cv::Mat& relief, const cv::Mat& mask) {
   return 1.4826 * median(v);
 }
 
-double HeightNoise(const cv::Mat& height, const cv::Mat& mask) {
-  std::vector<float> d;
-  const auto in = [&](int y, int x) { return mask.at<std::uint8_t>(y, x) && std::isfinite(height.at<float>(y, x)); };
-  const auto h = [&](int y, int x) { return height.at<float>(y, x); };
-  for (int y = 0; y < height.rows; ++y)
-    for (int x = 0; x < height.cols; ++x) {
-      if (!in(y, x)) continue;
-      if (x > 0 && x + 1 < height.cols && in(y, x - 1) && in(y, x + 1))
-        d.push_back(h(y, x) - 0.5f * (h(y, x - 1) + h(y, x + 1)));
-      if (y > 0 && y + 1 < height.rows && in(y - 1, x) && in(y + 1, x))
-        d.push_back(h(y, x) - 0.5f * (h(y - 1, x) + h(y + 1, x)));
-    }
-  if (d.size() < 50) return 0.0;
-  const auto median = [](std::vector<float>& a) {
-    std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
-    return a[a.size() / 2];
-  };
-  const float m = median(d);
-  for (float& v : d) v = std::abs(v - m);
-  return 1.4826 * median(d) / std::sqrt(1.5);
-}
-
-cv::Mat HysteresisRegion(const cv::Mat& relief, const cv::Mat& inner_mask, double pixel_size,
-                         const HeightDetectorOptions& options) {
+cv::Mat HysteresisRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const HeightDetectorOptions& options) {
   options.Check();
-  IRONKIT_CHECK(pixel_size > 0, "HysteresisRegion: pixel_size ", pixel_size, " must be > 0");
   cv::Mat valid = (relief == relief) & (inner_mask > 0);
   cv::Mat r = relief.clone();
   r.setTo(0, ~valid);
-  // Each pixel's own peak: the highest relief within peak_radius (grey dilation). A wrinkle's
-  // flank sees its own crest; a taller crease farther away than peak_radius does not raise
-  // the bar, so two crossing creases of different heights keep their own extents.
-  cv::Mat own_peak;
-  cv::dilate(r, own_peak, Disc(2 * options.peak_radius, pixel_size));
-  const double floor = options.extent_fraction * options.seed_height;
-  cv::Mat extent = (r >= options.extent_fraction * own_peak) & (r >= floor) & valid;
-  // Keep only the extents that hold a seed (relief >= seed_height), each connected to it.
-  cv::Mat labels;
-  const int n = cv::connectedComponents(extent, labels, 8, CV_32S);
-  std::vector<char> seeded(n, 0);
+  // Candidate extents: everything above the lowest possible extent threshold.
+  const double low = options.extent_fraction * options.seed_height;
+  cv::Mat loose = (r >= low) & valid;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(loose, labels, stats, centroids, 8, CV_32S);
+  std::vector<float> peak(n, 0.0f);
   for (int y = 0; y < r.rows; ++y)
-    for (int x = 0; x < r.cols; ++x)
-      if (r.at<float>(y, x) >= options.seed_height) seeded[labels.at<int>(y, x)] = 1;
-  seeded[0] = 0;
+    for (int x = 0; x < r.cols; ++x) {
+      const int l = labels.at<int>(y, x);
+      if (l > 0) peak[l] = std::max(peak[l], r.at<float>(y, x));
+    }
   cv::Mat region = cv::Mat::zeros(r.size(), CV_8U);
   for (int y = 0; y < r.rows; ++y)
-    for (int x = 0; x < r.cols; ++x)
-      if (seeded[labels.at<int>(y, x)]) region.at<std::uint8_t>(y, x) = 255;
+    for (int x = 0; x < r.cols; ++x) {
+      const int l = labels.at<int>(y, x);
+      if (l > 0 && peak[l] >= options.seed_height && r.at<float>(y, x) >= options.extent_fraction * peak[l])
+        region.at<std::uint8_t>(y, x) = 255;
+    }
   return region;
 }
 
@@ -163,7 +137,7 @@ DetectorInfo HeightDetector() {
   d.uses_relief = true;     // its region stage is the relief's hysteresis
   d.region = [](const DetectorImageInput& in, cv::Mat* shown) {
     if (shown) *shown = in.relief;
-    return HysteresisRegion(in.relief, in.inner_mask, in.projection.grid.pixel_size, in.options.height);
+    return HysteresisRegion(in.relief, in.inner_mask, in.options.height);
   };
   return d;
 }

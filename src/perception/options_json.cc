@@ -23,9 +23,6 @@ NLOHMANN_JSON_SERIALIZE_ENUM(SegmentationOptions::Features,
                               {SegmentationOptions::Features::kColourHeight, "colour_height"}})
 NLOHMANN_JSON_SERIALIZE_ENUM(ProjectionOptions::Aggregate, {{ProjectionOptions::Aggregate::kZBuffer, "zbuffer"},
                                                             {ProjectionOptions::Aggregate::kMean, "mean"}})
-NLOHMANN_JSON_SERIALIZE_ENUM(RegionOptions::NoiseMeasure,
-                             {{RegionOptions::NoiseMeasure::kRelief, "relief"},
-                              {RegionOptions::NoiseMeasure::kHeightSecondDifference, "height_second_difference"}})
 NLOHMANN_JSON_SERIALIZE_ENUM(RegionOptions::Normalization, {{RegionOptions::Normalization::kMinMax, "minmax"},
                                                             {RegionOptions::Normalization::kNone, "none"}})
 NLOHMANN_JSON_SERIALIZE_ENUM(RsdOptions::Implementation, {{RsdOptions::Implementation::kFast, "fast"},
@@ -96,7 +93,6 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("height.relief_smoothing", o.height.relief_smoothing);
   f("height.seed_height", o.height.seed_height);
   f("height.extent_fraction", o.height.extent_fraction);
-  f("height.peak_radius", o.height.peak_radius);
   f("shape_index.sigma", o.shape_index.sigma);
   f("shape_index.min_curvedness", o.shape_index.min_curvedness);
   f("projection.pixel_size", o.projection.pixel_size);
@@ -114,11 +110,6 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("region.edge_band_m", o.region.edge_band_m);
   f("region.max_edge_fraction", o.region.max_edge_fraction);
   f("region.noise_factor", o.region.noise_factor);
-  f("region.noise_measure", o.region.noise_measure);
-  f("region.top_level", o.region.top_level);
-  f("region.max_top_fraction", o.region.max_top_fraction);
-  f("region.outline_reach", o.region.outline_reach);
-  f("region.max_structure_fraction", o.region.max_structure_fraction);
   f("path.authors_start_end", o.path.authors_start_end);
 }
 

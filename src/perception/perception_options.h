@@ -63,33 +63,6 @@ struct RegionOptions {
   // single frame or a towel does not seed dozens of specks, while a KinectFusion scan
   // (noise well under 1 mm) keeps the fixed values. 0 = fixed thresholds.
   double noise_factor = 4.0;
-  // Not in the paper (issue 22): what "noise" means. kRelief: the relief's own spread
-  // (ReliefNoise), which on a garment covered with creases measures the creases (a real
-  // wrinkled polo, CloPeMa cloD01158: 5.2 mm, so creases under 21 mm are not seeded).
-  // kHeightSecondDifference: the pixel-to-pixel roughness of the top-view height map
-  // (HeightNoise), which smooth folds hardly touch (same polo: 1.7 mm). Measured: with the
-  // latter the real CloPeMa frames' 5-12 mm relief of layers and sensor waviness seeds one
-  // garment-wide blob (polo 1475 cm^2, flat trousers 921 cm^2), so the default stays kRelief.
-  enum class NoiseMeasure { kRelief, kHeightSecondDifference } noise_measure = NoiseMeasure::kRelief;
-  // Not in the paper (issue 22): garment structure is not a wrinkle. A fold of cloth rises
-  // and falls again within its width, with a rounded top; a band of extra layers (collar,
-  // placket, waistband, cuff, hem band: 2-4 layers, narrower than height.base_diameter) rises
-  // and stays: its relief is a plateau with a flat top and steep edges. A relief piece
-  // (height detector's extent) is a layer band when more than max_top_fraction of its area
-  // lies within top_level of its own peak (relief >= top_level x the highest relief within
-  // height.peak_radius). Measured: a Gaussian or raised-cosine fold 0.49-0.52, a 3 cm band
-  // with 1 cm edge ramps 0.72. A detector's blob is dropped when at least
-  // max_structure_fraction of its pixels lie on layer bands or on outline pieces (below).
-  // max_top_fraction 1 = off.
-  double top_level = 0.8;
-  double max_top_fraction = 0.62;
-  // m; not in the paper (issue 22): a relief piece whose crest runs along the garment's
-  // outline is the edge's structure (hem, waistband, rolled or doubled edge, the fold where
-  // the cloth turns under), however wide it is: at least max_edge_fraction of its crest
-  // (relief >= top_level x own peak) lies within outline_reach of the inner mask's border.
-  // A crease crosses the cloth and reaches the outline at its ends only. 0 = off.
-  double outline_reach = 0.03;
-  double max_structure_fraction = 0.5;
   // Not in the paper: a blob lying along the garment's outline (at least max_edge_fraction of
   // its pixels within edge_band_m of the inner mask's border) is the hem, a rolled or draped
   // edge or the fold where the cloth turns down over the board, not a wrinkle to iron: a

@@ -42,7 +42,6 @@ struct PerceptionResult {
   // Relief noise of the flat cloth (m, ReliefNoise) and the no-wrinkle thresholds it set
   // (RegionOptions::noise_factor); 0 when the relief was not computed.
   double relief_noise = 0.0;
-  double height_noise = 0.0;  // m, HeightNoise of the top-view height map (the default measure)
   double effective_seed_height = 0.0;
   double effective_min_blob_relief = 0.0;  // candidates dropped under tall objects / walls
   // Board plane a x + b y + c z + d = 0 in the scan frame, normal pointing "up".
@@ -66,9 +65,6 @@ struct PerceptionResult {
   cv::Mat inner_mask;         // CV_8U 0/255: mask after closing (border removed)
   cv::Mat wrinkle_region;     // CV_8U 0/255: all blobs kept (after min area)
   cv::Mat relief_image;       // CV_32F m, relief above the flat cloth (when the relief gate ran)
-  // CV_8U 0/255: garment structure under the relief (layer bands, outline pieces;
-  // perception/region.h StructureMask); empty when the structure gate is off.
-  cv::Mat structure_mask;
   cv::Mat skeleton;           // CV_8U 0/255: skeleton of the blob the path follows
   std::vector<cv::Point> contour;  // garment contour (of inner_mask), pixel coordinates
 

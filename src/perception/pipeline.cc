@@ -231,17 +231,12 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   if (detector.region || options.region.min_blob_relief > 0) {
     result.relief_image = ReliefImage(projection.height, projection.mask, grid.pixel_size, options.height);
     result.relief_noise = ReliefNoise(result.relief_image, region.inner_mask);
-    result.height_noise = HeightNoise(projection.height, region.inner_mask);
-    const bool by_relief = options.region.noise_measure == RegionOptions::NoiseMeasure::kRelief;
-    const double noise_floor = options.region.noise_factor * (by_relief ? result.relief_noise : result.height_noise);
+    const double noise_floor = options.region.noise_factor * result.relief_noise;
     options.height.seed_height = std::max(options.height.seed_height, noise_floor);
     if (options.region.min_blob_relief > 0)
       options.region.min_blob_relief = std::max(options.region.min_blob_relief, noise_floor);
     result.effective_seed_height = options.height.seed_height;
     result.effective_min_blob_relief = options.region.min_blob_relief;
-    if (options.region.max_top_fraction < 1 || options.region.outline_reach > 0)
-      result.structure_mask = StructureMask(result.relief_image, region.inner_mask, grid.pixel_size,
-                                            options.region, options.height);
   }
   if (detector.region) {
     cv::Mat shown;
@@ -257,7 +252,7 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
     clock.Stage("detector_region");
   }
   region.region = WrinkleRegion(band_input, region.inner_mask, lower, upper, result.relief_image,
-                                grid.pixel_size, options.region, &region.blobs, result.structure_mask);
+                                grid.pixel_size, options.region, &region.blobs);
   region.largest_blob = LargestBlobFilled(region.region);
   result.inner_mask = region.inner_mask;
   result.contour = region.contour;

@@ -27,12 +27,6 @@ void RegionOptions::Check() const {
                        max_edge_fraction, "in (0, 1]");
   IRONKIT_CHECK_OPTION(noise_factor >= 0 && std::isfinite(noise_factor), "region.noise_factor", noise_factor, ">= 0 (0 = fixed thresholds)");
   IRONKIT_CHECK_OPTION(min_blob_area_m2 >= 0, "region.min_blob_area_m2", min_blob_area_m2, ">= 0");
-  IRONKIT_CHECK_OPTION(top_level > 0 && top_level < 1, "region.top_level", top_level, "in (0, 1)");
-  IRONKIT_CHECK_OPTION(max_top_fraction > 0 && max_top_fraction <= 1, "region.max_top_fraction", max_top_fraction,
-                       "in (0, 1] (1 = off)");
-  IRONKIT_CHECK_OPTION(outline_reach >= 0 && outline_reach <= 1, "region.outline_reach", outline_reach, "in [0, 1] m");
-  IRONKIT_CHECK_OPTION(max_structure_fraction > 0 && max_structure_fraction <= 1, "region.max_structure_fraction",
-                       max_structure_fraction, "in (0, 1]");
 }
 
 cv::Mat InnerMask(const cv::Mat& mask, const RegionOptions& options) {
@@ -149,84 +143,8 @@ int ApplyEdgeBandGate(cv::Mat& region, const cv::Mat& inner_mask, double band_px
   return KeepComponents(region, labels, keep);
 }
 
-namespace {
-// Distance (px) of each pixel of inner_mask to the nearest pixel outside it (the image border
-// counts as outside).
-cv::Mat DistanceToOutline(const cv::Mat& inner_mask) {
-  cv::Mat padded, dist;
-  cv::copyMakeBorder(inner_mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-  cv::distanceTransform(padded, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-  return dist(cv::Rect(1, 1, inner_mask.cols, inner_mask.rows)).clone();
-}
-}  // namespace
-
-cv::Mat StructureMask(const cv::Mat& relief, const cv::Mat& inner_mask, double pixel_size,
-                      const RegionOptions& options, const HeightDetectorOptions& height) {
-  cv::Mat structure = cv::Mat::zeros(inner_mask.size(), CV_8U);
-  const bool bands = options.max_top_fraction < 1, outline = options.outline_reach > 0;
-  if (relief.empty() || pixel_size <= 0 || (!bands && !outline)) return structure;
-  const cv::Mat pieces = HysteresisRegion(relief, inner_mask, pixel_size, height);
-  cv::Mat r = relief.clone();
-  r.setTo(0, ~(relief == relief));
-  cv::Mat own_peak;
-  const int d = std::max(3, static_cast<int>(std::lround(2 * height.peak_radius / pixel_size)) | 1);
-  cv::dilate(r, own_peak, cv::getStructuringElement(cv::MORPH_ELLIPSE, {d, d}));
-  const cv::Mat top = pieces & (r >= options.top_level * own_peak);
-  const cv::Mat dist = DistanceToOutline(inner_mask);
-  const double reach_px = options.outline_reach / pixel_size;
-  cv::Mat labels;
-  const int n = cv::connectedComponents(pieces, labels, 8, CV_32S);
-  std::vector<int> area(n, 0), top_area(n, 0), top_near(n, 0);
-  for (int y = 0; y < labels.rows; ++y)
-    for (int x = 0; x < labels.cols; ++x) {
-      const int l = labels.at<int>(y, x);
-      if (l == 0) continue;
-      ++area[l];
-      if (!top.at<std::uint8_t>(y, x)) continue;
-      ++top_area[l];
-      if (dist.at<float>(y, x) <= reach_px) ++top_near[l];
-    }
-  std::vector<char> is_structure(n, 0);
-  for (int l = 1; l < n; ++l) {
-    const bool band = bands && top_area[l] > options.max_top_fraction * area[l];
-    const bool along_outline = outline && top_near[l] >= options.max_edge_fraction * top_area[l];
-    is_structure[l] = band || along_outline;
-  }
-  for (int y = 0; y < labels.rows; ++y)
-    for (int x = 0; x < labels.cols; ++x)
-      if (is_structure[labels.at<int>(y, x)]) structure.at<std::uint8_t>(y, x) = 255;
-  return structure;
-}
-
-int ApplyStructureGate(cv::Mat& region, const cv::Mat& structure, double max_fraction, int min_blob_pixels) {
-  cv::Mat labels;
-  const int n = cv::connectedComponents(region, labels, 8, CV_32S);
-  std::vector<int> size(n, 0), on(n, 0);
-  for (int r = 0; r < labels.rows; ++r)
-    for (int c = 0; c < labels.cols; ++c) {
-      const int l = labels.at<int>(r, c);
-      if (l == 0) continue;
-      ++size[l];
-      if (structure.at<std::uint8_t>(r, c)) ++on[l];
-    }
-  std::vector<char> keep(n, 0);
-  for (int l = 1; l < n; ++l) keep[l] = on[l] < max_fraction * size[l];
-  KeepComponents(region, labels, keep);
-  // A blob that only partly lies on structure (a crease running into a collar) loses the
-  // structure's pixels; what is left must still pass the minimum blob area.
-  region.setTo(0, structure);
-  const int m = cv::connectedComponents(region, labels, 8, CV_32S);
-  std::vector<int> left(m, 0);
-  for (int r = 0; r < labels.rows; ++r)
-    for (int c = 0; c < labels.cols; ++c) ++left[labels.at<int>(r, c)];
-  std::vector<char> big(m, 0);
-  for (int l = 1; l < m; ++l) big[l] = left[l] >= min_blob_pixels;
-  return KeepComponents(region, labels, big);
-}
-
 cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
-                      const cv::Mat& relief, double pixel_size, const RegionOptions& options, int* blobs,
-                      const cv::Mat& structure) {
+                      const cv::Mat& relief, double pixel_size, const RegionOptions& options, int* blobs) {
   const int min_pixels =
       pixel_size > 0 ? static_cast<int>(std::ceil(options.min_blob_area_m2 / (pixel_size * pixel_size))) : 1;
   int kept = 0;
@@ -235,8 +153,6 @@ cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double l
     kept = ApplyReliefGate(region, relief, options.min_blob_relief);
   if (options.edge_band_m > 0 && pixel_size > 0 && kept > 0)
     kept = ApplyEdgeBandGate(region, inner_mask, options.edge_band_m / pixel_size, options.max_edge_fraction);
-  if (!structure.empty() && kept > 0)
-    kept = ApplyStructureGate(region, structure, options.max_structure_fraction, std::max(1, min_pixels));
   if (blobs) *blobs = kept;
   return region;
 }

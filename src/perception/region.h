@@ -39,28 +39,16 @@ int ApplyReliefGate(cv::Mat& region, const cv::Mat& relief, double min_relief);
 // band_px of inner_mask's border; returns the blobs kept. See RegionOptions::edge_band_m.
 int ApplyEdgeBandGate(cv::Mat& region, const cv::Mat& inner_mask, double band_px, double max_fraction);
 
-// Garment structure under the relief (issue 22, RegionOptions::max_top_fraction and
-// outline_reach): CV_8U 0/255, the relief pieces (HysteresisRegion with `height`) that are
-// layer bands (flat-topped) or run along inner_mask's border. Empty options -> all zero.
-cv::Mat StructureMask(const cv::Mat& relief, const cv::Mat& inner_mask, double pixel_size,
-                      const RegionOptions& options, const HeightDetectorOptions& height);
-
-// Removes the blobs of `region` (in place) with at least max_fraction of their pixels on
-// `structure`, then the structure's pixels from the others and what is left of them below
-// min_blob_pixels; returns the blobs kept.
-int ApplyStructureGate(cv::Mat& region, const cv::Mat& structure, double max_fraction, int min_blob_pixels);
-
 // The one region stage of every detector, used by RunPerception and by the threshold sweep
 // (eval/sweep.h) so both make the same region: pixels of inner_mask with lower < v < upper,
 // blobs below options.min_blob_area_m2 removed, then the shared no-wrinkle decision (blobs
 // whose relief peak is below options.min_blob_relief dropped; skipped when it is 0 or relief
 // is empty), then the edge-band gate (blobs along the garment's outline dropped; skipped when
-// options.edge_band_m is 0), then the structure gate (blobs lying on `structure`, see
-// StructureMask; skipped when it is empty). A detector with its own region stage passes its 0/1 image with (0.5, 2).
+// options.edge_band_m is 0). A detector with its own region stage passes its 0/1 image with (0.5, 2).
 // Returns CV_8U 0/255; *blobs = the blobs kept.
 cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
                       const cv::Mat& relief, double pixel_size, const RegionOptions& options,
-                      int* blobs = nullptr, const cv::Mat& structure = cv::Mat());
+                      int* blobs = nullptr);
 
 // Filled largest 8-connected blob of a binary image (empty image if none).
 cv::Mat LargestBlobFilled(const cv::Mat& binary);
