@@ -115,10 +115,16 @@ TEST_F(CliFrames, LabelWritesTheGridAndImportRejectsAMaskOfAnotherGrid) {
   ASSERT_EQ(imp.exit_code, 0) << imp.err;
   std::ifstream labels(Path("ds/tune_02.labels.txt"));
   std::string line;
-  std::getline(labels, line);
-  EXPECT_EQ(line[0], '#');
-  std::size_t n = 0, ones = 0;
-  for (int v; labels >> v; ++n) ones += v != 0;
+  std::size_t n = 0, ones = 0, comments = 0;
+  while (std::getline(labels, line)) {  // '#' header lines (what, how the labelling started), then one value a line
+    if (!line.empty() && line[0] == '#') {
+      ++comments;
+      continue;
+    }
+    ++n;
+    ones += std::stoi(line) != 0;
+  }
+  EXPECT_EQ(comments, 2u);  // what the file is, and how the labelling started (issue 23 item 6)
   EXPECT_GT(n, 10000u);
   EXPECT_GT(ones, 0u);
 

@@ -133,12 +133,17 @@ TEST(ResultsLog, ScanRecordsRoundTripExactly) {
   EXPECT_THROW(ScanEvalFromJson(broken, s.entry, "/out"), Error);
 }
 
+// The keys every results log header must carry (ReadResultsLog refuses a header without them).
+json MinimalHeader(int n) {
+  return {{"kind", "header"}, {"n", n}, {"fingerprint", json::object()}, {"dataset_path", "d"}, {"descriptors", json::array()}};
+}
+
 TEST(ResultsLog, CutLastLineDroppedAndResumeAppendsAfterTheLastGoodLine) {
   const fs::path dir = fs::temp_directory_path() / ("ironkit_log_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / "results.jsonl").string();
   {
-    ResultsLogWriter w(path, {{"kind", "header"}, {"n", 1}}, std::nullopt);
+    ResultsLogWriter w(path, MinimalHeader(1), std::nullopt);
     w.Append(ScanEvalToJson(SampleScan(), "/out"));
   }
   std::ofstream(path, std::ios::app) << "{\"kind\":\"scan\",\"scan\":\"x0";  // killed mid-write
@@ -149,7 +154,7 @@ TEST(ResultsLog, CutLastLineDroppedAndResumeAppendsAfterTheLastGoodLine) {
   ASSERT_EQ(log.warnings.size(), 1u);
   EXPECT_NE(log.warnings[0].find("line 3"), std::string::npos) << log.warnings[0];
   {
-    ResultsLogWriter w(path, {{"kind", "header"}, {"n", 2}}, log.good_bytes);
+    ResultsLogWriter w(path, MinimalHeader(2), log.good_bytes);
     w.Append({{"kind", "done"}});
   }
   log = ReadResultsLog(path);
