@@ -43,7 +43,11 @@ best = max((summ[d]["regions"]["mean_region_recall"] or 0) for d in DETECTORS)
 check(best >= 0.30, f"development floor: best mean region recall >= 0.30 ({best:.3f})")
 fa = summ["height"]["regions"]["mean_false_area_cm2"]
 check(fa is not None and fa <= 1000, f"development floor: height mean false area <= 1000 cm2 ({fa})")
-rows = list(csv.DictReader(open(sys.argv[2])))
+all_rows = list(csv.DictReader(open(sys.argv[2])))
+rows = [row for row in all_rows if row["scan"] != "mean"]  # one "mean" row per detector follows the scans
+means = [row for row in all_rows if row["scan"] == "mean"]
+check(len(means) == len(DETECTORS) and all(row["scan_status"].startswith("complete 13 of 13") for row in means),
+      f"CSV: {len(means)} complete mean rows")
 check(len(rows) == 13 * len(DETECTORS) and all(row["false_area_cm2"] != "" for row in rows),
       f"CSV: {len(rows)} rows with region columns")
 print(f"{failures} check(s) failed" if failures else "all checks passed")
