@@ -131,7 +131,8 @@ def test_jsi_is_the_jaccard_index():
     s = ironkit.jsi(np.array([1, 1, 0, 0]), np.array([True, False, True, False]))
     assert s["jsi"] == pytest.approx(1.0 / 3.0)
     assert (s["intersection"], s["union"], s["detected"], s["labelled"]) == (1, 3, 2, 2)
-    assert ironkit.jsi([0, 0], [0, 0])["jsi"] is None
+    # Nothing labelled and nothing detected is a correct "nothing": JSI 1 (issue 23 item 4).
+    assert ironkit.jsi([0, 0], [0, 0])["jsi"] == 1.0
     with pytest.raises(ironkit.Error):
         ironkit.jsi([1, 0, 1], [1, 0])
 
