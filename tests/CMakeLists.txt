@@ -134,6 +134,9 @@ if(IRONKIT_SANITIZE_TESTS AND TARGET ironkit_eval)
     target_compile_options(ironkit_${_module}_tests_asan PRIVATE ${_san})
     target_link_libraries(ironkit_${_module}_tests_asan PRIVATE ironkit_warnings GTest::gtest_main
       ironkit_${_module}_asan ironkit_io_asan nlohmann_json::nlohmann_json)
+    if(_module STREQUAL "io")  # as the ordinary io tests: the image-writer test reads back with OpenImageIO
+      target_link_libraries(ironkit_io_tests_asan PRIVATE OpenImageIO::OpenImageIO)
+    endif()
     target_compile_definitions(ironkit_${_module}_tests_asan PRIVATE
       IRONKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       IRONKIT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
