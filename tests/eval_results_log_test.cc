@@ -334,6 +334,14 @@ TEST_F(EvalResumeCli, InterruptedRunKeepsFinishedScansAndResumeEqualsAnUninterru
   // --resume with other options is refused with the difference named.
   EXPECT_EQ(Run(Common() + " -o " + cut.string() + " --resume --set normals.radius=0.03", &err), 2);
   EXPECT_NE(err.find("normals.radius"), std::string::npos) << err;
+  {  // its first line is `ironkit eval: FILE: problem` (issue 27), the differences follow
+    const std::string refusal = "ironkit eval: " + (cut / "results.jsonl").string() + ": ";
+    const std::size_t at = err.find(refusal);
+    ASSERT_NE(at, std::string::npos) << err;
+    const std::string line = err.substr(at, err.find('\n', at) - at);
+    EXPECT_NE(line.find("written with other options"), std::string::npos) << line;
+    EXPECT_NE(line.find("without --resume"), std::string::npos) << line;
+  }
   EXPECT_EQ(ScanLines(cut / "results.jsonl"), kept);
 
   // --resume completes it without redoing the finished scans; the result equals the whole run.

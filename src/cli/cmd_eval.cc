@@ -291,11 +291,12 @@ bool ResumeLog(const std::string& log_path, const nlohmann::json& fingerprint, c
   if (h.value("shard", nlohmann::json()) != nlohmann::json{{"index", shard.index}, {"count", shard.count}})
     diff.insert(diff.begin(), "shard: " + h.value("shard", nlohmann::json()).dump() + " vs " + shard.Label());
   if (!diff.empty()) {
+    // One line saying what is wrong (issue 27: `ironkit eval: FILE: problem`), the differences below it.
     std::fprintf(stderr,
-                 "ironkit eval: --resume: %s was written with other options, build or thresholds "
-                 "(log vs this run):%s\n  resume with the same command, or run without --resume "
-                 "(or with another -o) to start over\n",
-                 log_path.c_str(), DiffLines(diff).c_str());
+                 "ironkit eval: %s: --resume refused: the log was written with other options, build or "
+                 "thresholds (%zu difference%s, log vs this run, below); resume with the same command, or run "
+                 "without --resume (or with another -o) to start over%s\n",
+                 log_path.c_str(), diff.size(), diff.size() == 1 ? "" : "s", DiffLines(diff).c_str());
     return false;
   }
   for (const eval::DatasetScan& e : mine) {
