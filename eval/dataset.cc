@@ -52,9 +52,11 @@ void ReadFrameKeys(const json& j, const fs::path& root, DepthFrameOptions& frame
 }
 
 Eigen::Vector3d ParseUp(const json& j, const std::string& file) {
-  if (j.is_array() && j.size() == 3) {
-    Eigen::Vector3d up(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
-    if (up.norm() > 0) return up.normalized();
+  if (j.is_array() && j.size() == 3 && j[0].is_number() && j[1].is_number() && j[2].is_number()) {
+    const Eigen::Vector3d up(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+    // A length that overflows ([1e308, 1e308, 0]) is refused here, naming this file: normalized()
+    // gave 0 0 0, which perception refused later without naming it (issue 27).
+    if (up.allFinite() && std::isfinite(up.norm()) && up.norm() > 0) return up.normalized();
   } else if (j.is_string()) {
     std::string s = Lower(j.get<std::string>());
     double sign = 1.0;
@@ -66,7 +68,7 @@ Eigen::Vector3d ParseUp(const json& j, const std::string& file) {
     if (s == "y") return sign * Eigen::Vector3d::UnitY();
     if (s == "z") return sign * Eigen::Vector3d::UnitZ();
   }
-  throw FileError(file, "\"up\" must be [x,y,z] (non-zero) or one of \"+x\",\"-y\",\"z\"..., got " +
+  throw FileError(file, "\"up\" must be [x,y,z] (finite, non-zero, of finite length) or one of \"+x\",\"-y\",\"z\"..., got " +
                             j.dump());
 }
 

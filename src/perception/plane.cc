@@ -20,7 +20,9 @@ namespace ironkit {
 
 void PlaneOptions::Check() const {
   IRONKIT_CHECK_OPTION(distance_threshold > 0, "plane.distance_threshold", distance_threshold, "> 0");
-  IRONKIT_CHECK_OPTION(up.norm() > 1e-9 && up.allFinite(), "plane.up", up.transpose(), "a finite nonzero vector");
+  // A finite length too: [1e308, 1e308, 0] would normalize to 0 0 0 (issue 27).
+  IRONKIT_CHECK_OPTION(up.norm() > 1e-9 && up.allFinite() && std::isfinite(up.norm()), "plane.up", up.transpose(),
+                       "a finite nonzero vector of finite length");
   IRONKIT_CHECK_OPTION(min_up_alignment >= 0 && min_up_alignment <= 1, "plane.min_up_alignment", min_up_alignment, "in [0, 1]");
   IRONKIT_CHECK_OPTION(stop_remaining_fraction >= 0 && stop_remaining_fraction < 1, "plane.stop_remaining_fraction", stop_remaining_fraction, "in [0, 1)");
   IRONKIT_CHECK_OPTION(max_planes >= 1 && max_planes <= 100, "plane.max_planes", max_planes, "in [1, 100]");

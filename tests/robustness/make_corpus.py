@@ -255,7 +255,8 @@ for name, text in [("fifteen", " ".join(["1"] * 15)), ("trailing_junk", "1 0 0 0
                    ("strings", '[["1","0","0","0"],[0,1,0,0],[0,0,1,0],[0,0,0,1]]'), ("scaled", "[[2,0,0,0],[0,2,0,0],[0,0,2,0],[0,0,0,1]]")]:
     p = write("robot/%s.txt" % name, text)
     case("robot_" + name, ["perceive", good, "-o", "{dir}/out/robot", "-q", "--up", "0,0,1", "--robot-from-scan", p], p)
-for up in ["1,2,3,4", "1,2", "nan,0,1", "1e999,0,0", "0,0,0", "a,b,c", "1,2,3x"]:
+# 1e308,1e308,0: finite numbers whose length overflows (normalized to 0 0 0; issue 27 fuzz).
+for up in ["1,2,3,4", "1,2", "nan,0,1", "1e999,0,0", "0,0,0", "a,b,c", "1,2,3x", "1e308,1e308,0"]:
     case("up_" + up, ["perceive", good, "-o", "{dir}/out/up", "-q", "--up", up], None, (1, 2))
 case("threads_100000_ok", ["descriptor", good, "--out", "{dir}/out/t.f32", "--threads", "100000"], None, (0,))
 case("threads_overflow", ["perceive", good, "-o", "{dir}/out/t", "--threads", "99999999999"], None, (2,))
@@ -266,6 +267,14 @@ case("eval_label_field_x", ["eval", path("eval_ds"), "-o", "{dir}/out/eval_x", "
                             "--descriptors", "height", "--label-field", "x"], None, (2,))
 case("eval_label_field_empty", ["eval", path("eval_ds"), "-o", "{dir}/out/eval_x", "-q", "--no-tune", "--no-figures",
                                 "--descriptors", "height", "--label-field", ""], None, (2,))
+# Issue 27 (fuzz dataset.json `up_huge`): an up axis whose length overflows is refused where it is
+# read, naming dataset.json, on one line (it was normalized to 0 0 0 and the scan's run failed later
+# with "plane.up = 0 0 0 is invalid", naming no file, on two lines).
+os.makedirs(path("eval_up_huge"), exist_ok=True)
+write("eval_up_huge/s.ply", ply(V))
+write("eval_up_huge/dataset.json", json.dumps({"up_axis": [1e308, 1e308, 0]}))
+case("eval_dataset_json_up_length_overflows", ["eval", path("eval_up_huge"), "-o", "{dir}/out/eval_uh", "-q", "--no-tune",
+                                               "--no-figures", "--descriptors", "height"], path("eval_up_huge/dataset.json"))
 case("render_range_nan", ["render", good, "--figure", "wild3d", "-o", "{dir}/out/r.png", "--range", "nan,nan", "-q"],
      None, (1, 2))
 case("render_size_overflow", ["render", good, "--figure", "scene", "-o", "{dir}/out/r.png", "--size", "99999999999x2"],
