@@ -13,8 +13,8 @@ namespace ironkit {
 
 namespace {
 
-// The header's size and channels are checked before a pixel is allocated (issue 27). (PNG files
-// are read by io_module_loader.cc through png_read.h and do not come here.)
+// The header's size and channels are checked before a pixel is allocated (issue 27). (PNG and
+// TIFF files are read by io_module_loader.cc through png_read.h / tiff_read.h and do not come here.)
 constexpr double kMaxImagePixels = 25e6;  // as png_read.h and the top-view grid
 std::unique_ptr<OIIO::ImageInput> OpenChecked(const std::string& path) {
   std::error_code ec;

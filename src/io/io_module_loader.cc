@@ -1,6 +1,7 @@
 // WriteImage / ReadImage / ReadImageU16 of ironkit_io: forward to the image module
-// (io_modules.h), opened on first use. Reading a .png is done here through libpng (png_read.h):
-// checked before allocating, errors as one FileError, and without loading the module.
+// (io_modules.h), opened on first use. Reading a .png is done here through libpng (png_read.h),
+// a .tif/.tiff through libtiff (tiff_read.h): checked before allocating, errors as one
+// FileError, and without loading the module.
 #include <cctype>
 
 #include "core/check.h"
@@ -8,6 +9,7 @@
 #include "io/image_write_light.h"
 #include "io/io_modules.h"
 #include "io/png_read.h"
+#include "io/tiff_read.h"
 
 namespace ironkit {
 
@@ -42,11 +44,14 @@ const Api& ModuleFor(const std::string& path, const Api& (*load)()) {
   }
 }
 
-bool IsPngPath(const std::string& path) {
-  std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".png";
+bool HasExtension(const std::string& path, const std::string& ext) {
+  if (path.size() < ext.size()) return false;
+  std::string tail = path.substr(path.size() - ext.size());
+  for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return tail == ext;
 }
+bool IsPngPath(const std::string& path) { return HasExtension(path, ".png"); }
+bool IsTiffPath(const std::string& path) { return HasExtension(path, ".tif") || HasExtension(path, ".tiff"); }
 
 }  // namespace
 
@@ -58,11 +63,13 @@ void WriteImage(const std::string& path, const cv::Mat& image) {
 
 cv::Mat ReadImage(const std::string& path, bool color) {
   if (IsPngPath(path)) return ReadPng(path, color);
+  if (IsTiffPath(path)) return ReadTiff(path, color);
   return ModuleFor(path, &ImageModule).read_image(path, color);
 }
 
 std::vector<std::uint16_t> ReadImageU16(const std::string& path, int& width, int& height) {
   if (IsPngPath(path)) return ReadPngU16(path, width, height);
+  if (IsTiffPath(path)) return ReadTiffU16(path, width, height);
   return ModuleFor(path, &ImageModule).read_image_u16(path, width, height);
 }
 

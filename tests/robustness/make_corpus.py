@@ -430,6 +430,33 @@ os.makedirs(path("frames/cam_dir.json"), exist_ok=True)
 case("frame_flag_intrinsics_is_directory", ["perceive", frame("flag_intrinsics_dir", k=None), "-o", "{dir}/out/fkd", "-q",
                                             "--intrinsics", path("frames/cam_dir.json")], path("frames/cam_dir.json"))
 
+# TIFF depth frames are read by ironkit_io through libtiff (tiff_read.h), checked before
+# allocating like PNG: through OpenImageIO's module a valid 64x48 TIFF frame peaked at ~170 MB,
+# over the corpus bound of 2 x file + 128 MB (fuzz frames valid_tif_le 192 MB, depth_tiff_truncated
+# 172 MB); and no decoder line on stderr.
+def tiff(wd, ht, samples, bits=16, sample_format=1, claim=None):
+    """A little-endian, uncompressed, one-strip, one-channel TIFF of `samples` (bytes as stored)."""
+    cw, ch = claim or (wd, ht)
+    tags = [(256, 4, cw), (257, 4, ch), (258, 3, bits), (259, 3, 1), (262, 3, 1), (273, 4, 8), (277, 3, 1),
+            (278, 4, ch), (279, 4, len(samples)), (339, 3, sample_format)]
+    pad = len(samples) & 1
+    ifd = struct.pack("<H", len(tags)) + b"".join(
+        struct.pack("<HHIHH", t, k, 1, v, 0) if k == 3 else struct.pack("<HHII", t, k, 1, v) for t, k, v in tags)
+    return b"II*\0" + struct.pack("<I", 8 + len(samples) + pad) + samples + b"\0" * pad + ifd + struct.pack("<I", 0)
+
+
+DEPTH_LE = b"".join(struct.pack("<H", struct.unpack(">H", r[i:i + 2])[0]) for r in depth_rows for i in range(0, len(r), 2))
+for name, data, rc in [("valid", tiff(FW, FH, DEPTH_LE), (0, 4)),
+                       ("truncated", tiff(FW, FH, DEPTH_LE)[:len(DEPTH_LE) // 2], (1,)),
+                       ("header_claims_40000x40000", tiff(FW, FH, DEPTH_LE, claim=(40000, 40000)), (1,)),
+                       ("float32", tiff(FW, FH, struct.pack("<%df" % (FW * FH), *([0.8] * (FW * FH))), 32, 3), (1,)),
+                       ("not_a_tiff", b"II*\0garbage", (1,))]:
+    d = "frames/tiff_" + name
+    write(d + "/f.depth.tif", data)
+    write(d + "/f.intrinsics.json", json.dumps(K))
+    case("frame_tiff_" + name, ["perceive", path(d + "/f.depth.tif"), "-o", "{dir}/out/frame_tiff_" + name, "-q",
+                                "--no-images"], path(d + "/f.depth.tif"), rc, IMAGE_MB)
+
 with open(path("cases.json"), "w") as f:
     json.dump(CASES, f, indent=1)
 print("%d cases in %s" % (len(CASES), OUT))
