@@ -45,15 +45,16 @@ function(ironkit_add_module name)
   target_link_options(${name} PRIVATE LINKER:-Bsymbolic LINKER:--no-undefined)
 endfunction()
 
-# Layers (dependencies point one way):
-#   core -> io -> perception -> eval ; synth, control, render beside, never below;
-#   fusion (core + io) beside perception.
+# Layers (dependencies point one way; the order is cmake/layers.cmake, checked by the ctest
+# `layers`): core -> io -> perception -> eval ; synth, render beside; control on core only;
+# closed_loop above control, perception and synth; fusion (core + io) beside perception.
 add_subdirectory(src/core)
 add_subdirectory(src/io)
 add_subdirectory(src/fusion)
 add_subdirectory(src/perception)
 add_subdirectory(src/synth)
 add_subdirectory(src/control)
+add_subdirectory(src/closed_loop)
 add_subdirectory(eval)
 add_subdirectory(render)
 add_subdirectory(src/cli)
@@ -82,3 +83,7 @@ if(IRONKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# The link graph of every library, for the ctest `layers` (cmake/layers.cmake, issue 24 item 4).
+include(cmake/layers.cmake)
+ironkit_record_links(${CMAKE_BINARY_DIR}/layer_links.cmake)

@@ -38,9 +38,18 @@ endif()
 if(TARGET ironkit_control)
   ironkit_module_tests(control ironkit_control)
 endif()
+if(TARGET ironkit_closed_loop)
+  ironkit_module_tests(closed_loop ironkit_closed_loop)
+endif()
 if(TARGET ironkit_render)
   ironkit_module_tests(render ironkit_render ironkit_io)
 endif()
+
+# Layers that hold (issue 24 item 4): no library links one of its own layer or above
+# (the order: cmake/layers.cmake; the link graph: build/layer_links.cmake, written at configure).
+add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DLAYERS=${PROJECT_SOURCE_DIR}/cmake/layers.cmake
+  -DLINKS=${CMAKE_BINARY_DIR}/layer_links.cmake -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+set_tests_properties(layers PROPERTIES LABELS architecture)
 
 # `ironkit eval --slurm` on a throw-away one-node Slurm cluster (slurm-wlm + munge, started and
 # stopped by the script in a scratch folder); skipped (exit 77) without the binaries or root.

@@ -6,7 +6,7 @@ target_link_libraries(ironkit PRIVATE ironkit_warnings ironkit_core ironkit_io i
 # --as-needed: no library the executable does not call into is mapped at start (issue 15).
 target_link_options(ironkit PRIVATE LINKER:--as-needed)
 # Figures through the render module, opened on first use (render/module_api.h).
-foreach(lib ironkit_eval ironkit_synth ironkit_control ironkit_render_client)
+foreach(lib ironkit_eval ironkit_synth ironkit_control ironkit_closed_loop ironkit_render_client)
   if(TARGET ${lib})
     target_link_libraries(ironkit PRIVATE ${lib})
   endif()

@@ -11,8 +11,8 @@
 #include "perception/detectors.h"
 #include "cli/perceive_output.h"
 #include "control/arm_log.h"
-#include "control/closed_loop.h"
-#include "control/closed_loop_scenes.h"
+#include "closed_loop/closed_loop.h"
+#include "closed_loop/closed_loop_scenes.h"
 #include "core/check.h"
 #include "eval/dataset.h"
 #include "eval/report.h"
@@ -31,7 +31,7 @@ using nlohmann::json;
 constexpr const char* kHelp =
     "Force-controlled ironing (paper II-B) against a simulated TEO right arm, in closed loop with\n"
     "the simulated KinectFusion scanner and the perception: scan -> perceive -> iron -> rescan until\n"
-    "the wrinkleness is 0 or --max-iterations ironing passes were made (src/control/closed_loop.h).\n"
+    "the wrinkleness is 0 or --max-iterations ironing passes were made (src/closed_loop/closed_loop.h).\n"
     "Converged = the scene's true visible wrinkles are 0 at the end (ground truth); perception's\n"
     "belief (wrinkleness 0) is reported beside it.\n"
     "Controller: joint-space approach (the authors' waypoints), above the first waypoint, tare,\n"
@@ -65,11 +65,11 @@ void MakeOutputDir(const std::string& outdir) {
 }
 
 // One loop's outputs: OUTDIR/run.json, OUTDIR/arm_log.jsonl. @throws FileError.
-json WriteLoop(const std::string& outdir, const control::ClosedLoopResult& result,
-               const control::ClosedLoopOptions& cfg) {
+json WriteLoop(const std::string& outdir, const closed_loop::ClosedLoopResult& result,
+               const closed_loop::ClosedLoopOptions& cfg) {
   MakeOutputDir(outdir);
   control::WriteArmLog((fs::path(outdir) / "arm_log.jsonl").string(), result.log);
-  json run = control::ToJson(result, cfg);
+  json run = closed_loop::ToJson(result, cfg);
   eval::WriteTextFile((fs::path(outdir) / "run.json").string(), run.dump(2) + "\n");
   return run;
 }
@@ -111,7 +111,7 @@ int RunIron(int argc, char** argv) {
   std::uint64_t scene_seed = 1;
   int index = 5, trials = 0;
   double tolerance = control::kReplayTolerance;
-  control::ClosedLoopOptions cfg;
+  closed_loop::ClosedLoopOptions cfg;
   std::vector<double> reach{cfg.reach_centre.x(), cfg.reach_centre.y()};
   std::vector<double> calibration_noise{1000.0 * cfg.calibration.translation_m, cfg.calibration.rotation_deg};
   bool quiet = false, progress = false;
@@ -199,10 +199,10 @@ int RunIron(int argc, char** argv) {
       }
       po.robot_from_scan = *entry->robot_from_scan;
     }
-    control::StoredScanIroningScene scene(std::move(scan), po, scan_path);
-    const control::ClosedLoopResult r = control::RunClosedLoop(scene, cfg, "scan");
+    closed_loop::StoredScanIroningScene scene(std::move(scan), po, scan_path);
+    const closed_loop::ClosedLoopResult r = closed_loop::RunClosedLoop(scene, cfg, "scan");
     WriteLoop(outdir, r, cfg);
-    const control::Observation& obs = r.looks.front().observation;
+    const closed_loop::Observation& obs = r.looks.front().observation;
     if (r.perception_converged) {
       std::printf("%s: no wrinkles, nothing to iron (wrinkleness 0)\n", scan_path.c_str());
       return 0;
@@ -228,16 +228,16 @@ int RunIron(int argc, char** argv) {
     so.preset = preset;
     so.seed = scene_seed;
     so.index = scene_index;
-    control::SyntheticIroningScene scene(synth::MakeScene(so), perception, scene_seed, cfg.calibration);
-    control::ClosedLoopResult r = control::RunClosedLoop(scene, cfg, label);
+    closed_loop::SyntheticIroningScene scene(synth::MakeScene(so), perception, scene_seed, cfg.calibration);
+    closed_loop::ClosedLoopResult r = closed_loop::RunClosedLoop(scene, cfg, label);
     WriteLoop(dir, r, cfg);
     return r;
   };
   if (trials == 0) {
-    const control::ClosedLoopResult r = run_scene(index, outdir, "scene");
+    const closed_loop::ClosedLoopResult r = run_scene(index, outdir, "scene");
     if (!quiet) {
       std::printf("%s", r.BriefReport().c_str());
-      PrintSteadyForce(control::ForceSummary(r.Passes(), true, cfg.controller), ", ");
+      PrintSteadyForce(closed_loop::ForceSummary(r.Passes(), true, cfg.controller), ", ");
       std::printf("\n");
     }
     return 0;
@@ -245,20 +245,20 @@ int RunIron(int argc, char** argv) {
 
   // Table II: trials on scenes index .. index + trials - 1 (default: the paper10 2-wrinkle scenes).
   MakeOutputDir(outdir);
-  std::vector<control::ClosedLoopResult> results;
+  std::vector<closed_loop::ClosedLoopResult> results;
   json summary_trials = json::array();
   for (int t = 0; t < trials; ++t) {
     const std::string dir = (fs::path(outdir) / ("trial_" + std::to_string(t + 1))).string();
     results.push_back(run_scene(index + t, dir, "trial " + std::to_string(t + 1)));
-    summary_trials.push_back(control::ToJson(results.back(), cfg));
+    summary_trials.push_back(closed_loop::ToJson(results.back(), cfg));
   }
-  const control::Table2 table = control::MakeTable2(results);
+  const closed_loop::Table2 table = closed_loop::MakeTable2(results);
   eval::WriteTextFile((fs::path(outdir) / "table2.md").string(), table.markdown);
   eval::WriteTextFile((fs::path(outdir) / "table2.csv").string(), table.csv);
   eval::WriteTextFile((fs::path(outdir) / "fig5.csv").string(), table.fig5_csv);
   std::vector<control::IroningResult> all;
   int converged = 0, believed = 0;
-  for (const control::ClosedLoopResult& r : results) {
+  for (const closed_loop::ClosedLoopResult& r : results) {
     const auto passes = r.Passes();
     all.insert(all.end(), passes.begin(), passes.end());
     converged += r.converged.value_or(false) ? 1 : 0;
@@ -269,8 +269,8 @@ int RunIron(int argc, char** argv) {
                         {"perception_converged_trials", believed},
                         {"all_converged", converged == trials},
                         {"summary", table.summary},
-                        {"force_tracking_error", control::ForceSummary(all, false, cfg.controller)},
-                        {"force_tracking_error_steady", control::ForceSummary(all, true, cfg.controller)}};
+                        {"force_tracking_error", closed_loop::ForceSummary(all, false, cfg.controller)},
+                        {"force_tracking_error_steady", closed_loop::ForceSummary(all, true, cfg.controller)}};
   eval::WriteTextFile((fs::path(outdir) / "run.json").string(), summary.dump(2) + "\n");
   if (!quiet) {
     std::printf("%s\n", table.markdown.c_str());

@@ -1,11 +1,11 @@
-#include "control/closed_loop_scenes.h"
+#include "closed_loop/closed_loop_scenes.h"
 
 #include <cmath>
 
 #include "core/check.h"
 #include "perception/pipeline.h"
 
-namespace ironkit::control {
+namespace ironkit::closed_loop {
 
 using nlohmann::json;
 
@@ -105,4 +105,4 @@ Observation StoredScanIroningScene::Observe(int look) {
   return o;
 }
 
-}  // namespace ironkit::control
+}  // namespace ironkit::closed_loop

@@ -6,13 +6,15 @@
 
 #include <cmath>
 
-#include "control/closed_loop.h"
-#include "control/closed_loop_scenes.h"
+#include "closed_loop/closed_loop.h"
+#include "closed_loop/closed_loop_scenes.h"
 #include "core/check.h"
 #include "synth/scene.h"
 
-namespace ironkit::control {
+namespace ironkit::closed_loop {
 namespace {
+
+using namespace control;  // the controller, arm and mock the loop runs
 
 TEST(CalibrationNoise, TheErrorHasExactlyTheConfiguredSize) {
   const CalibrationNoise noise;  // defaults
@@ -73,4 +75,4 @@ TEST(ForceSummary, RelativeToTheConfiguredContactThreshold) {
 }
 
 }  // namespace
-}  // namespace ironkit::control
+}  // namespace ironkit::closed_loop

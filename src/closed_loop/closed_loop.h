@@ -18,6 +18,9 @@
 // A loop can believe it converged while a wrinkle remains (false convergence), or stop at
 // max_iterations with the scene already flat.
 //
+// The experiment sits above control (the controller, the arm, the mock), perception and synth
+// (issue 24 item 4: control itself depends on core and KDL only); namespace closed_loop.
+//
 // Scenes plug in through IroningScene: the synthetic scene (closed_loop_scenes.h:
 // SyntheticIroningScene, scanned with the simulated KinectFusion and perceived) and a stored
 // scan (StoredScanIroningScene: one look, a flat board, no rescan) run the same loop.
@@ -35,7 +38,7 @@
 #include "control/mock_arm.h"
 #include "control/teo_arm.h"
 
-namespace ironkit::control {
+namespace ironkit::closed_loop {
 
 // The robot's calibration of its camera, robot_from_scan, is never exact (issue 23 item 8):
 // the synthetic scene gives perception only the scan (up and board estimated from it) and a
@@ -54,10 +57,10 @@ struct CalibrationNoise {
 Eigen::Isometry3d CalibrationError(const CalibrationNoise& noise, std::uint64_t seed);
 
 struct ClosedLoopOptions {
-  ControllerOptions controller;
+  control::ControllerOptions controller;
   CalibrationNoise calibration;  // of robot_from_scan, given to the synthetic scene's perception
-  ArmModelOptions arm_model;
-  MockArmOptions mock;  // robot_from_board and seed are set per piece
+  control::ArmModelOptions arm_model;
+  control::MockArmOptions mock;  // robot_from_board and seed are set per piece
   int max_iterations = 3;                      // ironing passes at most
   Eigen::Vector2d reach_centre{0.2, -0.38};   // m, robot frame, where a piece's centroid is put
   double board_below_waist = 0.18;            // m, board top below the waist while ironing
@@ -106,7 +109,7 @@ class IroningScene {
   // scanning pose (the frame of Observation::path_robot).
   virtual Observation Observe(int look) = 0;
   // What the iron presses on, board frame; flattened by the mock as it presses.
-  virtual ContactSurface* Surface() = 0;
+  virtual control::ContactSurface* Surface() = 0;
   // The true board pose in the robot's scanning frame (where the mock puts the board).
   virtual Eigen::Isometry3d RobotFromBoard() const = 0;
   // false: one look only (a stored scan): the loop irons once and stops, convergence unknown.
@@ -118,7 +121,7 @@ class IroningScene {
 };
 
 struct PieceRecord {
-  IroningResult result;
+  control::IroningResult result;
   int waypoints = 0;
   Eigen::Isometry3d base_move = Eigen::Isometry3d::Identity();  // robot_iron_from_robot_scan
 };
@@ -140,8 +143,8 @@ struct ClosedLoopResult {
   std::string abort_reason;           // "" when none; perception_no_plane, board_not_level, ...
   std::string abort_detail;
   nlohmann::json scene = nlohmann::json::object();  // IroningScene::Describe()
-  ArmLog log;                         // every piece's control steps, for replay
-  std::vector<IroningResult> Passes() const;  // every piece's result, in order
+  control::ArmLog log;                // every piece's control steps, for replay
+  std::vector<control::IroningResult> Passes() const;  // every piece's result, in order
   std::string BriefReport() const;
 };
 
@@ -152,8 +155,8 @@ ClosedLoopResult RunClosedLoop(IroningScene& scene, const ClosedLoopOptions& opt
 // Statistics of f_z - f_dz over the follow phases of `passes` (steady: after settle_time);
 // null when there is no sample. mean_abs_relative is the mean absolute error over the
 // configured contact threshold's force |contact_threshold.z| (ControllerOptions).
-nlohmann::json ForceSummary(const std::vector<IroningResult>& passes, bool steady,
-                            const ControllerOptions& controller);
+nlohmann::json ForceSummary(const std::vector<control::IroningResult>& passes, bool steady,
+                            const control::ControllerOptions& controller);
 // run.json of one loop.
 nlohmann::json ToJson(const ClosedLoopResult& result, const ClosedLoopOptions& options);
 
@@ -167,4 +170,4 @@ struct Table2 {
 };
 Table2 MakeTable2(const std::vector<ClosedLoopResult>& trials);
 
-}  // namespace ironkit::control
+}  // namespace ironkit::closed_loop

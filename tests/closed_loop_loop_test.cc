@@ -1,4 +1,4 @@
-// The closed loop (control/closed_loop.h) on a simple scene with exact ground truth: ridges of
+// The closed loop (closed_loop/closed_loop.h) on a simple scene with exact ground truth: ridges of
 // cloth on a board that the mock arm flattens, and a stand-in perception that sees the ridge
 // cells above its own threshold. Convergence (ground truth vs perception's belief), base moves,
 // path splitting, the board-tilt refusal and the Table II writer.
@@ -6,11 +6,13 @@
 
 #include <cmath>
 
-#include "control/closed_loop.h"
+#include "closed_loop/closed_loop.h"
 #include "core/check.h"
 
-namespace ironkit::control {
+namespace ironkit::closed_loop {
 namespace {
+
+using namespace control;  // the controller, arm and mock the loop runs
 
 constexpr double kFlat = 0.002;  // m, flat cloth on the whole board
 
@@ -379,4 +381,4 @@ TEST(Table2, GroundTruthIsTheHeadlineRowBesidePerception) {
 }
 
 }  // namespace
-}  // namespace ironkit::control
+}  // namespace ironkit::closed_loop

@@ -1,4 +1,4 @@
-#include "control/closed_loop.h"
+#include "closed_loop/closed_loop.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -12,8 +12,16 @@
 #include "core/log.h"
 #include "core/timer.h"
 
-namespace ironkit::control {
+namespace ironkit::closed_loop {
 
+using control::AbortReason;
+using control::ArmLogRun;
+using control::ArmModel;
+using control::ControllerOptions;
+using control::ForceStats;
+using control::IroningResult;
+using control::MockArm;
+using control::MockArmOptions;
 using nlohmann::json;
 
 void ClosedLoopOptions::Check() const {
@@ -423,4 +431,4 @@ Table2 MakeTable2(const std::vector<ClosedLoopResult>& trials) {
   return t;
 }
 
-}  // namespace ironkit::control
+}  // namespace ironkit::closed_loop

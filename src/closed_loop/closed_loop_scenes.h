@@ -8,15 +8,15 @@
 
 #include <memory>
 
-#include "control/closed_loop.h"
+#include "closed_loop/closed_loop.h"
 #include "core/scan.h"
 #include "perception/perception_options.h"
 #include "synth/scene.h"
 
-namespace ironkit::control {
+namespace ironkit::closed_loop {
 
 // The synthetic scene's garment height field as the mock arm's contact surface.
-class SceneSurface : public ContactSurface {
+class SceneSurface : public control::ContactSurface {
  public:
   explicit SceneSurface(synth::Scene* scene) : scene_(scene) {}
   bool Sample(double x, double y, double* cloth_height) const override;
@@ -34,7 +34,7 @@ class SyntheticIroningScene : public IroningScene {
   SyntheticIroningScene(synth::Scene scene, PerceptionOptions perception, std::uint64_t seed,
                         CalibrationNoise noise = CalibrationNoise());
   Observation Observe(int look) override;
-  ContactSurface* Surface() override { return &surface_; }
+  control::ContactSurface* Surface() override { return &surface_; }
   Eigen::Isometry3d RobotFromBoard() const override { return scene_.robot_from_board; }
   int TrueVisibleWrinkles() const override;
   nlohmann::json Describe() const override;
@@ -55,7 +55,7 @@ class StoredScanIroningScene : public IroningScene {
   // @throws Error when it does not.
   StoredScanIroningScene(Scan scan, PerceptionOptions perception, std::string name);
   Observation Observe(int look) override;
-  ContactSurface* Surface() override { return &board_; }
+  control::ContactSurface* Surface() override { return &board_; }
   Eigen::Isometry3d RobotFromBoard() const override { return robot_from_board_; }
   bool CanRescan() const override { return false; }
   nlohmann::json Describe() const override { return {{"scan", name_}}; }
@@ -64,8 +64,8 @@ class StoredScanIroningScene : public IroningScene {
   Scan scan_;
   PerceptionOptions perception_;
   std::string name_;
-  FlatBoard board_{1.0, 1.0, 0.002};
+  control::FlatBoard board_{1.0, 1.0, 0.002};
   Eigen::Isometry3d robot_from_board_ = Eigen::Isometry3d::Identity();
 };
 
-}  // namespace ironkit::control
+}  // namespace ironkit::closed_loop
