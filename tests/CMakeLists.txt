@@ -2,6 +2,20 @@ include(GoogleTest)
 # One test binary per module: tests/<module>_*_test.cc -> ironkit_<module>_tests, so one
 # module's broken test never blocks another's. Modules add their libraries below.
 set(IRONKIT_TEST_DATA_DIR ${PROJECT_SOURCE_DIR})
+# Tests write only under the build tree (issue 24 item 6): every test gets TMPDIR=
+# build/tests/tmp/<name> (test binaries set it themselves before main, test_tmpdir.cc; scripts
+# get it from ctest), so temp_directory_path(), mktemp, Python's tempfile and the ironkit
+# processes they start write there.
+set(IRONKIT_TEST_TMP_ROOT ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+function(ironkit_test_tmpdir target)  # TMPDIR of a test binary: IRONKIT_TEST_TMP_ROOT/<target>
+  target_sources(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests/test_tmpdir.cc)
+  target_compile_definitions(${target} PRIVATE IRONKIT_TEST_TMP_DIR="${IRONKIT_TEST_TMP_ROOT}/${target}"
+    IRONKIT_BUILD_TREE="${CMAKE_BINARY_DIR}")
+endfunction()
+function(ironkit_script_tmpdir test)  # TMPDIR of a ctest script: IRONKIT_TEST_TMP_ROOT/<test>
+  file(MAKE_DIRECTORY ${IRONKIT_TEST_TMP_ROOT}/${test})
+  set_property(TEST ${test} APPEND PROPERTY ENVIRONMENT "TMPDIR=${IRONKIT_TEST_TMP_ROOT}/${test}")
+endfunction()
 function(ironkit_module_tests module)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}_*_test.cc)
   if(NOT sources)
@@ -13,6 +27,7 @@ function(ironkit_module_tests module)
     IRONKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     IRONKIT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     IRONKIT_BINARY="$<TARGET_FILE:ironkit>")
+  ironkit_test_tmpdir(ironkit_${module}_tests)
   add_dependencies(ironkit_${module}_tests ironkit)
   gtest_discover_tests(ironkit_${module}_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "DISPLAY=" LABELS ${module})
@@ -55,6 +70,7 @@ set_tests_properties(layers PROPERTIES LABELS architecture)
 # stopped by the script in a scratch folder); skipped (exit 77) without the binaries or root.
 add_test(NAME slurm_eval COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_eval_test.sh $<TARGET_FILE:ironkit>)
 set_tests_properties(slurm_eval PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
+ironkit_script_tmpdir(slurm_eval)
 
 # The labelling page in a real browser: Debian's headless chromium driven by puppeteer-core
 # (tests/browser, installed with `npm ci` by scripts/install-deps.sh). Skipped without chromium.
@@ -62,6 +78,7 @@ add_test(NAME browser_label_page
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/browser/label_page_test.sh $<TARGET_FILE:ironkit>
     ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/browser_label_page)
 set_tests_properties(browser_label_page PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 300)
+ironkit_script_tmpdir(browser_label_page)
 
 # The real development set (datasets/real-dev: real frames in ../shared, blind hand labels in the
 # project) scored with every detector; skipped (77) when ../shared/data/real is absent.
@@ -69,6 +86,7 @@ add_test(NAME eval_real_dev
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/real_dev_test.sh $<TARGET_FILE:ironkit>
     ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/eval_real_dev)
 set_tests_properties(eval_real_dev PROPERTIES LABELS real SKIP_RETURN_CODE 77 TIMEOUT 1800)
+ironkit_script_tmpdir(eval_real_dev)
 
 # The README walkthrough (frames -> label -> import -> check -> eval) on generated frames.
 if(TARGET ironkit_synth)
@@ -78,11 +96,13 @@ if(TARGET ironkit_synth)
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/walkthrough_test.sh $<TARGET_FILE:ironkit>
       $<TARGET_FILE:write_frames> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/walkthrough)
   set_tests_properties(walkthrough PROPERTIES TIMEOUT 600)
+  ironkit_script_tmpdir(walkthrough)
   # The README's fuse walkthrough (synth --sequence -> fuse -> perceive -> label -> eval).
   add_test(NAME fuse_walkthrough
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuse_walkthrough_test.sh $<TARGET_FILE:ironkit>
       ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuse_walkthrough)
   set_tests_properties(fuse_walkthrough PROPERTIES TIMEOUT 1200)
+  ironkit_script_tmpdir(fuse_walkthrough)
 endif()
 
 # Robustness corpus (issue 13): small bad files generated at test time by
@@ -94,6 +114,7 @@ if(IRONKIT_SYSTEM_PYTHON3)
     COMMAND ${IRONKIT_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/robustness/run_corpus.py
             $<TARGET_FILE:ironkit> ${CMAKE_CURRENT_BINARY_DIR}/robustness_corpus --make)
   set_tests_properties(robustness_corpus PROPERTIES LABELS robustness TIMEOUT 900 ENVIRONMENT "DISPLAY=")
+  ironkit_script_tmpdir(robustness_corpus)
 endif()
 
 # Sanitizer run of the reader and evaluation tests (issue 13; scripts/sanitize.sh turns it on):
@@ -140,6 +161,7 @@ if(IRONKIT_SANITIZE_TESTS AND TARGET ironkit_eval)
   foreach(_module io eval)
     file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_module}_*_test.cc)
     add_executable(ironkit_${_module}_tests_asan ${_tests})
+    ironkit_test_tmpdir(ironkit_${_module}_tests_asan)
     target_compile_options(ironkit_${_module}_tests_asan PRIVATE ${_san})
     target_link_libraries(ironkit_${_module}_tests_asan PRIVATE ironkit_warnings GTest::gtest_main
       ironkit_${_module}_asan ironkit_io_asan nlohmann_json::nlohmann_json)

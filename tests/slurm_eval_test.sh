@@ -30,7 +30,7 @@ if [ "$(id -u)" != 0 ]; then
   exit 77
 fi
 
-SCRATCH=$(mktemp -d /tmp/ironkit_slurm.XXXXXX)
+SCRATCH=$(mktemp -d "${TMPDIR:-/tmp}/ironkit_slurm.XXXXXX")  # TMPDIR: under the build tree in ctest
 export SLURM_CONF=$SCRATCH/slurm.conf
 stop_daemons() {
   set +e

@@ -79,13 +79,14 @@ TEST(SynthCli, HouseholdFramesAreWrittenInTheAgreedFormat) {
 
 TEST(SynthCli, BadInputGivesAOneLineErrorAndNonZeroExit) {
   std::string err;
-  EXPECT_EQ(RunSynth("/tmp/ironkit_synth_bad --preset nope", &err), 1);
+  const std::string bad = (std::filesystem::temp_directory_path() / "ironkit_synth_bad").string();
+  EXPECT_EQ(RunSynth(bad + " --preset nope", &err), 1);
   EXPECT_NE(err.find("preset"), std::string::npos) << err;
-  EXPECT_EQ(RunSynth("/tmp/ironkit_synth_bad --points 5", &err), 1);
+  EXPECT_EQ(RunSynth(bad + " --points 5", &err), 1);
   EXPECT_NE(err.find("points"), std::string::npos) << err;
-  EXPECT_EQ(RunSynth("/tmp/ironkit_synth_bad --export pictures", &err), 1);
+  EXPECT_EQ(RunSynth(bad + " --export pictures", &err), 1);
   EXPECT_NE(err.find("--export"), std::string::npos) << err;
-  EXPECT_EQ(RunSynth("/tmp/ironkit_synth_bad --up-axis maybe", &err), 1);
+  EXPECT_EQ(RunSynth(bad + " --up-axis maybe", &err), 1);
   EXPECT_NE(err.find("up_axis"), std::string::npos) << err;
   EXPECT_EQ(RunSynth("", &err), 2);  // usage
 }

@@ -3,6 +3,7 @@ import json
 import os
 import subprocess
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -160,3 +161,11 @@ def test_long_calls_release_the_gil():
     t.join()
     assert result["r"]["status"] == "ok"
     assert spins > 10000
+
+
+def test_tmp_path_is_under_the_build_tree(tmp_path):
+    # Tests write only under the build tree (issue 24 item 6; conftest.py), not in /tmp: tmp_path,
+    # and TMPDIR of the ironkit processes the tests start.
+    build = BUILD.resolve()
+    assert build in tmp_path.resolve().parents, tmp_path
+    assert build in Path(os.environ["TMPDIR"]).resolve().parents, os.environ.get("TMPDIR")
