@@ -8,30 +8,34 @@
 
 namespace ironkit::eval {
 
-const std::vector<PaperClaim>& PaperClaims() {
-  static const std::vector<PaperClaim> kClaims = {
-      {"accuracy", "WiLD's mean JSI over 25 % better than RSD's",
-       "relative reading: WiLD / RSD mean JSI > 1.25 (absolute reading, > +25 points, shown too)",
-       0.6443, 0.3810},
-      {"speed", "WiLD more than 40 % faster than RSD",
-       "speed ratio: RSD time / WiLD time > 1.40", 35.677, 51.22},
-  };
-  return kClaims;
-}
-
-bool AccuracyRelative(double wild_jsi, double rsd_jsi) { return wild_jsi > 1.25 * rsd_jsi; }
-bool AccuracyAbsolute(double wild_jsi, double rsd_jsi) { return wild_jsi - rsd_jsi > 0.25; }
-bool SpeedClaim(double wild_time_s, double rsd_time_s) {
-  return wild_time_s > 0 ? rsd_time_s / wild_time_s > 1.40 : rsd_time_s > 0;
-}
-
 namespace {
 std::string F(const char* format, double v) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), format, v);
   return buf;
 }
+constexpr const PaperTable1& kT = kPaperTable1;
+}  // namespace
 
+const std::vector<PaperClaim>& PaperClaims() {
+  static const std::vector<PaperClaim> kClaims = {
+      {"accuracy", "WiLD's mean JSI over 25 % better than RSD's",
+       "relative reading: WiLD / RSD mean JSI > " + F("%.2f", kT.accuracy_ratio) + " (absolute reading, > " +
+           F("%+.0f", 100 * kT.accuracy_points) + " points, shown too)",
+       kT.wild_jsi, kT.rsd_jsi},
+      {"speed", "WiLD more than 40 % faster than RSD",
+       "speed ratio: RSD time / WiLD time > " + F("%.2f", kT.speed_ratio), kT.wild_time_s, kT.rsd_time_s},
+  };
+  return kClaims;
+}
+
+bool AccuracyRelative(double wild_jsi, double rsd_jsi) { return wild_jsi > kT.accuracy_ratio * rsd_jsi; }
+bool AccuracyAbsolute(double wild_jsi, double rsd_jsi) { return wild_jsi - rsd_jsi > kT.accuracy_points; }
+bool SpeedClaim(double wild_time_s, double rsd_time_s) {
+  return wild_time_s > 0 ? rsd_time_s / wild_time_s > kT.speed_ratio : rsd_time_s > 0;
+}
+
+namespace {
 ClaimVerdict Accuracy(const std::string& run, const DescriptorSummary& w, const DescriptorSummary* rsd) {
   const std::string name = RunDisplayName(run);
   ClaimVerdict v{"accuracy", run, std::nullopt, std::nullopt, std::nullopt, ""};
@@ -51,12 +55,14 @@ ClaimVerdict Accuracy(const std::string& run, const DescriptorSummary& w, const 
     const bool rel = AccuracyRelative(a, b), abs = AccuracyAbsolute(a, b);
     v.reproduced = rel;
     std::ostringstream os;
-    os << "Accuracy claim (" << PaperClaims()[0].statement << "; paper 64.43 % vs 38.10 %, "
-       << "ratio 1.69, +26.33 points), " << name << ": " << (rel ? "REPRODUCED" : "NOT REPRODUCED")
-       << ": " << F("%.2f", 100 * a) << " % vs RSD " << F("%.2f", 100 * b) << " %, "
-       << (b > 0 ? "ratio " + F("%.2f", a / b) : std::string("RSD at 0")) << ", "
-       << F("%+.2f", 100 * (a - b)) << " points (rule: ratio > 1.25; absolute reading > +25 points: "
-       << (abs ? "yes" : "no") << ").";
+    os << "Accuracy claim (" << PaperClaims()[0].statement << "; paper " << F("%.2f", 100 * kT.wild_jsi)
+       << " % vs " << F("%.2f", 100 * kT.rsd_jsi) << " %, ratio " << F("%.2f", kT.wild_jsi / kT.rsd_jsi) << ", "
+       << F("%+.2f", 100 * (kT.wild_jsi - kT.rsd_jsi)) << " points), " << name << ": "
+       << (rel ? "REPRODUCED" : "NOT REPRODUCED") << ": " << F("%.2f", 100 * a) << " % vs RSD "
+       << F("%.2f", 100 * b) << " %, " << (b > 0 ? "ratio " + F("%.2f", a / b) : std::string("RSD at 0")) << ", "
+       << F("%+.2f", 100 * (a - b)) << " points (rule: ratio > " << F("%.2f", kT.accuracy_ratio)
+       << "; absolute reading > " << F("%+.0f", 100 * kT.accuracy_points) << " points: " << (abs ? "yes" : "no")
+       << ").";
     v.text = os.str();
   }
   return v;
@@ -66,8 +72,9 @@ ClaimVerdict Accuracy(const std::string& run, const DescriptorSummary& w, const 
 ClaimVerdict Speed(const std::string& pair, const std::string& pair_text, std::optional<double> wild_s,
                    std::optional<double> rsd_s, bool like_for_like, const std::string& why_not) {
   ClaimVerdict v{"speed", pair, std::nullopt, wild_s, rsd_s, ""};
-  const std::string head = "Speed claim (" + PaperClaims()[1].statement + "; paper 35.68 s vs 51.22 s, "
-                           "speed ratio 1.44), " + pair_text;
+  const std::string head = "Speed claim (" + PaperClaims()[1].statement + "; paper " + F("%.2f", kT.wild_time_s) +
+                           " s vs " + F("%.2f", kT.rsd_time_s) + " s, speed ratio " +
+                           F("%.2f", kT.rsd_time_s / kT.wild_time_s) + "), " + pair_text;
   if (!wild_s || !rsd_s) {
     v.text = head + ": not tested (" + (why_not.empty() ? std::string("no time measured") : why_not) + ").";
     return v;
@@ -80,7 +87,7 @@ ClaimVerdict Speed(const std::string& pair, const std::string& pair_text, std::o
     return v;
   }
   v.reproduced = SpeedClaim(a, b);
-  v.text = head + ": " + (*v.reproduced ? "REPRODUCED" : "NOT REPRODUCED") + ": " + numbers + " (rule: > 1.40).";
+  v.text = head + ": " + (*v.reproduced ? "REPRODUCED" : "NOT REPRODUCED") + ": " + numbers + " (rule: > " + F("%.2f", kT.speed_ratio) + ").";
   return v;
 }
 }  // namespace

@@ -27,6 +27,20 @@
 
 namespace ironkit::eval {
 
+// Table I of the paper and the margins its text claims: the one place the paper's numbers
+// live (issue 24 item 5). The claims below and the report's "Paper" columns
+// (PaperNumbersFor, report.h) read them; the texts print them.
+struct PaperTable1 {
+  double wild_jsi = 0.6443;     // mean JSI over the 10 experiments, fraction (64.43 %)
+  double rsd_jsi = 0.3810;      // (38.10 %)
+  double wild_time_s = 35.677;  // mean time, s, Intel Core i7-4790 @ 3.60GHz, PCL 1.7
+  double rsd_time_s = 51.22;
+  double accuracy_ratio = 1.25;   // "over 25 % better": WiLD / RSD mean JSI above this
+  double accuracy_points = 0.25;  // the absolute reading: WiLD - RSD above this (fraction)
+  double speed_ratio = 1.40;      // "more than 40 % faster": RSD time / WiLD time above this
+};
+inline constexpr PaperTable1 kPaperTable1{};
+
 struct PaperClaim {
   std::string id;         // "accuracy", "speed"
   std::string statement;  // the paper's words
@@ -37,9 +51,9 @@ struct PaperClaim {
 const std::vector<PaperClaim>& PaperClaims();
 
 // The rule of a claim applied to a (WiLD, RSD) pair of means.
-bool AccuracyRelative(double wild_jsi, double rsd_jsi);  // wild > 1.25 rsd
-bool AccuracyAbsolute(double wild_jsi, double rsd_jsi);  // wild - rsd > 0.25
-bool SpeedClaim(double wild_time_s, double rsd_time_s);  // rsd / wild > 1.40
+bool AccuracyRelative(double wild_jsi, double rsd_jsi);  // wild > accuracy_ratio (1.25) rsd
+bool AccuracyAbsolute(double wild_jsi, double rsd_jsi);  // wild - rsd > accuracy_points (0.25)
+bool SpeedClaim(double wild_time_s, double rsd_time_s);  // rsd / wild > speed_ratio (1.40)
 
 struct ClaimVerdict {
   std::string claim;      // PaperClaim::id

@@ -22,9 +22,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 const PaperNumbers* PaperNumbersFor(const std::string& descriptor) {
-  // Table I of the paper: mean JSI and mean time over the 10 experiments.
-  static const PaperNumbers kWild{0.6443, 35.677};
-  static const PaperNumbers kRsd{0.3810, 51.22};
+  // Table I of the paper (paper_claims.h, the one place its numbers live).
+  static const PaperNumbers kWild{kPaperTable1.wild_jsi, kPaperTable1.wild_time_s};
+  static const PaperNumbers kRsd{kPaperTable1.rsd_jsi, kPaperTable1.rsd_time_s};
   if (descriptor == "wild" || descriptor == kWildTunedRun || descriptor == kPaperRun) return &kWild;
   if (descriptor == "rsd") return &kRsd;
   return nullptr;
