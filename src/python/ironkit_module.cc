@@ -13,6 +13,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <limits>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -210,9 +211,18 @@ Eigen::Isometry3d RobotFromScan(const py::object& value) {
   return IsometryFromJson(rows);
 }
 
+// `threads` as the CLI's --threads: 0 (all cores) or a positive int. Taken as a 64-bit integer so
+// that 2**40 is an ironkit.Error naming the argument, not pybind11's signature dump.
+int ThreadsArg(long long threads) {
+  if (threads < 0 || threads > std::numeric_limits<int>::max())
+    throw Error("threads = " + std::to_string(threads) + " is invalid: must be in [0, " +
+                std::to_string(std::numeric_limits<int>::max()) + "] (0 = all cores), as --threads");
+  return static_cast<int>(threads);
+}
+
 py::dict Perceive(const py::object& input, const py::object& colors, const py::object& options_dict,
                   const py::object& detector_arg, const py::object& up_arg, const py::object& robot_from_scan,
-                  int threads) {
+                  long long threads_arg) {
   const bool from_file = py::isinstance<py::str>(input) || py::hasattr(input, "__fspath__");
   const std::string path = from_file ? py::str(py::module_::import("os").attr("fspath")(input)).cast<std::string>()
                                      : std::string();
@@ -221,7 +231,7 @@ py::dict Perceive(const py::object& input, const py::object& colors, const py::o
     for (const auto& [key, value] : options_dict.cast<py::dict>())
       settings.push_back(py::str(key).cast<std::string>() + "=" + SettingValue(value));
   }
-  if (threads < 0) throw Error("threads = " + std::to_string(threads) + " is invalid: must be >= 0 (0 = all cores), as --threads");
+  const int threads = ThreadsArg(threads_arg);
   if (!detector_arg.is_none() && !py::isinstance<py::str>(detector_arg))
     throw Error("detector must be a string (e.g. 'height'), got " + py::repr(detector_arg).cast<std::string>());
   const std::string detector = detector_arg.is_none() ? std::string() : detector_arg.cast<std::string>();
@@ -286,7 +296,7 @@ py::object Optional(const std::optional<double>& v) { return v ? py::object(py::
 // ironkit.fuse: `ironkit fuse` as a function (mesh arrays back; files only when asked).
 py::dict Fuse(const std::string& sequence_path, const std::string& output, const std::string& poses_arg,
               const std::string& intrinsics, double voxel, double truncation, double max_weight, double min_depth,
-              double max_depth, double max_memory_mb, int threads) {
+              double max_depth, double max_memory_mb, long long threads) {
   fusion::FuseOptions options;
   options.tsdf.voxel = voxel;
   options.tsdf.truncation = truncation;
@@ -294,7 +304,7 @@ py::dict Fuse(const std::string& sequence_path, const std::string& output, const
   options.tsdf.min_depth = min_depth;
   options.tsdf.max_depth = max_depth;
   options.tsdf.max_memory_mb = max_memory_mb;
-  options.tsdf.threads = threads;
+  options.tsdf.threads = ThreadsArg(threads);
   fusion::FuseResult res;
   {
     py::gil_scoped_release release;
@@ -398,11 +408,11 @@ PYBIND11_MODULE(ironkit, m) {
         "(pixels, board, scan, robot), timings, result_json (as ironkit perceive writes it).");
   m.def(
       "normals",
-      [](const py::array_t<float, py::array::c_style | py::array::forcecast>& points, double radius, int threads) {
+      [](const py::array_t<float, py::array::c_style | py::array::forcecast>& points, double radius, long long threads) {
         std::vector<ironkit::Vec3f> p = PointsFrom(points, "points");
         ironkit::NormalOptions options;
         options.radius = radius;
-        options.threads = threads;
+        options.threads = ThreadsArg(threads);
         ironkit::NormalsResult r;
         {
           py::gil_scoped_release release;
@@ -420,12 +430,13 @@ PYBIND11_MODULE(ironkit, m) {
   m.def(
       "wild",
       [](const py::array_t<float, py::array::c_style | py::array::forcecast>& points,
-         const py::array_t<float, py::array::c_style | py::array::forcecast>& normals, double radius, int threads) {
+         const py::array_t<float, py::array::c_style | py::array::forcecast>& normals, double radius,
+         long long threads) {
         std::vector<ironkit::Vec3f> p = PointsFrom(points, "points");
         std::vector<ironkit::Vec3f> n = PointsFrom(normals, "normals");
         ironkit::WildOptions options;
         options.radius = radius;
-        options.threads = threads;
+        options.threads = ThreadsArg(threads);
         std::vector<float> w;
         {
           py::gil_scoped_release release;

@@ -117,6 +117,17 @@ def test_errors_are_exceptions_with_the_cli_messages(tmp_path):
     assert issubclass(ironkit.FileError, ironkit.Error)
 
 
+def test_threads_out_of_range_is_an_error_naming_it():
+    # As --threads (issue 27): an ironkit.Error naming the argument, not pybind11's signature dump.
+    points = np.zeros((10, 3), np.float32)
+    for call in (lambda: ironkit.perceive(str(PAPER10_00), threads=2**40),
+                 lambda: ironkit.perceive(str(PAPER10_00), threads=-1),
+                 lambda: ironkit.normals(points, threads=2**40),
+                 lambda: ironkit.wild(points, points, threads=-2)):
+        with pytest.raises(ironkit.Error, match=r"threads = -?\d+ is invalid"):
+            call()
+
+
 def test_normals_and_wild_of_a_plane():
     xs, ys = np.meshgrid(np.arange(40) * 0.005, np.arange(40) * 0.005)
     points = np.stack([xs.ravel(), ys.ravel(), np.full(xs.size, 0.3)], axis=1)
