@@ -52,7 +52,8 @@ std::vector<Scores> SweepScan(const Scan& scan, const PerceptionResult& result,
   for (const ThresholdPair& t : grid) {
     // The pipeline's own region stage (perception/region.h WrinkleRegion), relief gate included.
     const cv::Mat rgn = WrinkleRegion(result.normalized_image, result.inner_mask, t.lower, t.upper,
-                                      result.relief_image, result.grid.pixel_size, run_region);
+                                      result.relief_image, result.grid.pixel_size, run_region, nullptr,
+                                      result.fold_crests);
     const std::uint8_t* px = rgn.ptr<std::uint8_t>(0);  // continuous (freshly allocated)
     view.garment_wrinkle.assign(result.garment.size(), 0);
     for (std::size_t g = 0; g < result.garment.size(); ++g) {

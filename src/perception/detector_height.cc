@@ -9,6 +9,7 @@
 
 #include "core/check.h"
 #include "perception/detectors.h"
+#include "perception/perception_options.h"
 
 namespace ironkit {
 
@@ -18,6 +19,7 @@ void HeightDetectorOptions::Check() const {
   IRONKIT_CHECK_OPTION(relief_smoothing >= 0, "height.relief_smoothing", relief_smoothing, ">= 0");
   IRONKIT_CHECK_OPTION(seed_height > 0, "height.seed_height", seed_height, "> 0");
   IRONKIT_CHECK_OPTION(extent_fraction > 0 && extent_fraction < 1, "height.extent_fraction", extent_fraction, "in (0, 1)");
+  IRONKIT_CHECK_OPTION(extent_reach > 0, "height.extent_reach", extent_reach, "> 0 m");
 }
 
 namespace {
@@ -115,11 +117,63 @@ cv::Mat HysteresisRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const
   return region;
 }
 
+cv::Mat FoldExtentRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const FoldCrests& folds,
+                         double pixel_size, const HeightDetectorOptions& options) {
+  options.Check();
+  cv::Mat region = cv::Mat::zeros(relief.size(), CV_8U);
+  if (folds.crests.empty() || cv::countNonZero(folds.crests) == 0) return region;
+  // The crest's own peak near every crest pixel: the highest crest relief within extent_reach
+  // along the crest (a crest piece is a band a few pixels wide; its edge pixels stand lower
+  // than its centre line). Each pixel is judged against the peak at its nearest crest pixel,
+  // so a low crease crossing a tall one keeps its own width.
+  cv::Mat crest_relief(relief.size(), CV_32F, cv::Scalar(0.0f));
+  for (int y = 0; y < relief.rows; ++y)
+    for (int x = 0; x < relief.cols; ++x) {
+      const float r = relief.at<float>(y, x);
+      if (folds.crests.at<std::uint8_t>(y, x) && std::isfinite(r)) crest_relief.at<float>(y, x) = r;
+    }
+  const int reach = std::max(1, static_cast<int>(std::lround(options.extent_reach / pixel_size)));
+  cv::Mat local_peak;
+  cv::dilate(crest_relief, local_peak, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * reach + 1, 2 * reach + 1}));
+  cv::Mat distance, nearest;
+  cv::distanceTransform(~folds.crests, distance, nearest, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+  std::vector<float> peak_of_label(1, 0.0f);
+  for (int y = 0; y < relief.rows; ++y)
+    for (int x = 0; x < relief.cols; ++x)
+      if (folds.crests.at<std::uint8_t>(y, x)) {
+        const int l = nearest.at<int>(y, x);
+        if (l >= static_cast<int>(peak_of_label.size())) peak_of_label.resize(l + 1, 0.0f);
+        peak_of_label[l] = std::max(local_peak.at<float>(y, x), static_cast<float>(folds.threshold));
+      }
+  const float reach_px = static_cast<float>(options.extent_reach / pixel_size);
+  for (int y = 0; y < relief.rows; ++y)
+    for (int x = 0; x < relief.cols; ++x) {
+      const float r = relief.at<float>(y, x);
+      const int l = nearest.at<int>(y, x);
+      if (!inner_mask.at<std::uint8_t>(y, x) || !std::isfinite(r) || distance.at<float>(y, x) > reach_px ||
+          l >= static_cast<int>(peak_of_label.size()))
+        continue;
+      if (r >= options.extent_fraction * peak_of_label[l]) region.at<std::uint8_t>(y, x) = 255;
+    }
+  ApplyFoldGate(region, folds.crests);  // extents connected to their crest only
+  return region;
+}
+
 DetectorInfo HeightDetector() {
   DetectorInfo d;
   d.name = "height";
   d.describe = [](const PerceptionOptions& o) {
-    char buf[256];
+    char buf[384];
+    if (o.height.fold_seeds) {
+      std::snprintf(buf, sizeof(buf),
+                    "relief above the locally flat cloth (opening of the top-view height map, base %g m), "
+                    "seeded by fold crests (>= max(%g mm, %g x noise) above both sides at %g cm, peaked, "
+                    ">= %g cm long), each crest's extent >= %g x its relief within %g cm",
+                    o.height.base_diameter, 1000.0 * o.fold.min_prominence, o.fold.noise_factor,
+                    100.0 * o.fold.far_distance, 100.0 * o.fold.min_crest_length, o.height.extent_fraction,
+                    100.0 * o.height.extent_reach);
+      return std::string(buf);
+    }
     std::snprintf(buf, sizeof(buf),
                   "relief above the locally flat cloth (opening of the top-view height map, base "
                   "%g m), per-wrinkle hysteresis: seed >= %g mm, extent >= %g x peak",
@@ -137,6 +191,8 @@ DetectorInfo HeightDetector() {
   d.uses_relief = true;     // its region stage is the relief's hysteresis
   d.region = [](const DetectorImageInput& in, cv::Mat* shown) {
     if (shown) *shown = in.relief;
+    if (in.options.height.fold_seeds)
+      return FoldExtentRegion(in.relief, in.inner_mask, in.folds, in.projection.grid.pixel_size, in.options.height);
     return HysteresisRegion(in.relief, in.inner_mask, in.options.height);
   };
   return d;

@@ -7,13 +7,20 @@
 //      envelope: ridges narrower than the disc vanish, the board's curvature and tilt stay),
 //      then Gaussian-smoothed;
 //   3. relief = height - base;
-//   4. hysteresis per wrinkle: a blob exists where relief >= seed_height (absolute: flat cloth
-//      and sensor noise never reach it, so wrinkleness is exactly 0 on flat garments); its
-//      extent is the connected region where relief >= extent_fraction x the blob's peak, which
-//      follows the visible wrinkle whatever its height or width (narrow, wide, shallow, bent).
+//   4. seeds: the crests of folds (perception/fold.h, issue 22: the cloth rises and falls
+//      again on both sides, is peaked and elongated; a layer edge, a pocket or a waistband is a
+//      step and seeds nothing); each crest pixel grows its own extent, the pixels within
+//      extent_reach of it whose relief is >= extent_fraction x the relief at that crest pixel,
+//      connected to the crest. Crossing creases of different heights are two wrinkles, each
+//      with its own width. Flat cloth and noise seed nothing, so wrinkleness is exactly 0 on
+//      flat garments.
+//      fold_seeds = false: issue 7's rule, a blob exists where relief >= seed_height and its
+//      extent is the connected region where relief >= extent_fraction x the blob's peak.
 #pragma once
 
 #include <opencv2/core.hpp>
+
+#include "perception/fold.h"
 
 namespace ironkit {
 
@@ -30,6 +37,11 @@ struct HeightDetectorOptions {
   // middle of the plateau is kept).
   double seed_height = 0.005;
   double extent_fraction = 0.4;  // of each blob's peak relief; tuned on datasets/tune (0.2-0.5 swept)
+  // Seeds from the fold test (true, issue 22) or from the relief alone (false, issue 7).
+  bool fold_seeds = true;
+  // m: how far from its crest a fold's extent reaches (half the widest fold, 6 cm); a false
+  // extent cannot creep over the garment through low relief.
+  double extent_reach = 0.03;
   void Check() const;
 };
 
@@ -42,8 +54,13 @@ cv::Mat ReliefImage(const cv::Mat& height, const cv::Mat& mask, double pixel_siz
 // cloth: sensor noise, fusion ripple, terry or knit texture. 0 when fewer than 50 pixels.
 double ReliefNoise(const cv::Mat& relief, const cv::Mat& mask);
 
-// Wrinkle region (CV_8U 0/255) from a relief image, inside inner_mask.
+// Wrinkle region (CV_8U 0/255) of fold_seeds = false, from a relief image, inside inner_mask.
 cv::Mat HysteresisRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const HeightDetectorOptions& options);
+
+// Wrinkle region (CV_8U 0/255) of fold_seeds = true: every crest pixel's own extent (see 4.
+// above); crests and threshold from FindFoldCrests on the same grid.
+cv::Mat FoldExtentRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const FoldCrests& folds,
+                         double pixel_size, const HeightDetectorOptions& options);
 
 DetectorInfo HeightDetector();
 

@@ -26,6 +26,7 @@ struct DetectorImageInput {
   const Projection& projection;      // values, height, mask images on the grid
   const cv::Mat& inner_mask;
   const cv::Mat& relief;  // CV_32F m: relief above the flat cloth (perception/detector_height.h)
+  const FoldCrests& folds;  // the fold test's crests (perception/fold.h; empty when not run)
   const PerceptionOptions& options;
 };
 

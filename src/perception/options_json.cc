@@ -93,6 +93,19 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("height.relief_smoothing", o.height.relief_smoothing);
   f("height.seed_height", o.height.seed_height);
   f("height.extent_fraction", o.height.extent_fraction);
+  f("height.fold_seeds", o.height.fold_seeds);
+  f("height.extent_reach", o.height.extent_reach);
+  f("fold.near_distance", o.fold.near_distance);
+  f("fold.far_distance", o.fold.far_distance);
+  f("fold.directions", o.fold.directions);
+  f("fold.smoothing", o.fold.smoothing);
+  f("fold.min_prominence", o.fold.min_prominence);
+  f("fold.noise_factor", o.fold.noise_factor);
+  f("fold.min_peak_ratio", o.fold.min_peak_ratio);
+  f("fold.max_side_step_ratio", o.fold.max_side_step_ratio);
+  f("fold.min_crest_length", o.fold.min_crest_length);
+  f("fold.outline_reach", o.fold.outline_reach);
+  f("fold.max_outline_fraction", o.fold.max_outline_fraction);
   f("shape_index.sigma", o.shape_index.sigma);
   f("shape_index.min_curvedness", o.shape_index.min_curvedness);
   f("projection.pixel_size", o.projection.pixel_size);
@@ -109,6 +122,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("region.min_blob_relief", o.region.min_blob_relief);
   f("region.edge_band_m", o.region.edge_band_m);
   f("region.max_edge_fraction", o.region.max_edge_fraction);
+  f("region.fold_gate", o.region.fold_gate);
   f("region.noise_factor", o.region.noise_factor);
   f("path.authors_start_end", o.path.authors_start_end);
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "perception/detector_height.h"
+#include "perception/fold.h"
 #include "perception/normals.h"
 #include "perception/plane.h"
 #include "perception/rsd.h"
@@ -71,6 +72,11 @@ struct RegionOptions {
   // real uc3m towels. 0 = keep every blob (the paper).
   double edge_band_m = 0.015;
   double max_edge_fraction = 0.6;
+  // Not in the paper (issue 22): a blob is kept only if it holds a fold crest
+  // (perception/fold.h: the cloth rises and falls again on both sides, peaked, elongated), so
+  // layer edges, pockets, waistbands, hems and sensor ripple are not wrinkles for any detector.
+  // false = every blob that passed the other gates (the paper).
+  bool fold_gate = true;
   // Authors: only the largest blob, filled, is kept for the skeleton; the region used for
   // wrinkleness keeps all blobs either way.
   void Check() const;
@@ -92,6 +98,7 @@ struct PerceptionOptions {
   WildOptions wild;
   RsdOptions rsd;
   HeightDetectorOptions height;  // detector "height" (beyond the paper)
+  FoldOptions fold;  // the fold test: height's seeds and region.fold_gate (beyond the paper)
   ShapeIndexOptions shape_index;  // detector "shape_index" (Li et al. 2016)
   ProjectionOptions projection;
   RegionOptions region;

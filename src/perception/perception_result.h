@@ -42,6 +42,11 @@ struct PerceptionResult {
   // Relief noise of the flat cloth (m, ReliefNoise) and the no-wrinkle thresholds it set
   // (RegionOptions::noise_factor); 0 when the relief was not computed.
   double relief_noise = 0.0;
+  // The fold test (perception/fold.h): prominence noise and the crest threshold it set (m),
+  // and the crest pixels (CV_8U 0/255 on the grid); 0 / empty when it did not run.
+  double fold_noise = 0.0;
+  double fold_threshold = 0.0;
+  cv::Mat fold_crests;
   double effective_seed_height = 0.0;
   double effective_min_blob_relief = 0.0;  // candidates dropped under tall objects / walls
   // Board plane a x + b y + c z + d = 0 in the scan frame, normal pointing "up".

@@ -30,6 +30,7 @@ void PerceptionOptions::Check() const {
   wild.Check();
   rsd.Check();
   height.Check();
+  fold.Check();
   shape_index.Check();
   projection.Check();
   region.Check();
@@ -238,11 +239,19 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
     result.effective_seed_height = options.height.seed_height;
     result.effective_min_blob_relief = options.region.min_blob_relief;
   }
+  // The fold test (perception/fold.h): the height detector's seeds and the shared fold gate.
+  FoldCrests folds;
+  if ((detector.region && options.height.fold_seeds) || options.region.fold_gate) {
+    folds = FindFoldCrests(projection.height, projection.mask, region.inner_mask, grid.pixel_size, options.fold);
+    result.fold_noise = folds.noise;
+    result.fold_threshold = folds.threshold;
+    result.fold_crests = folds.crests;
+  }
   if (detector.region) {
     cv::Mat shown;
     const cv::Mat raw = detector.region(
         DetectorImageInput{result.garment_board, result.descriptor, projection, region.inner_mask,
-                           result.relief_image, options}, &shown);
+                           result.relief_image, folds, options}, &shown);
     cv::Mat own;  // a new buffer: band_input still shares region.normalized's
     raw.convertTo(own, CV_32F, 1.0 / 255.0);
     band_input = own;
@@ -252,7 +261,7 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
     clock.Stage("detector_region");
   }
   region.region = WrinkleRegion(band_input, region.inner_mask, lower, upper, result.relief_image,
-                                grid.pixel_size, options.region, &region.blobs);
+                                grid.pixel_size, options.region, &region.blobs, result.fold_crests);
   region.largest_blob = LargestBlobFilled(region.region);
   result.inner_mask = region.inner_mask;
   result.contour = region.contour;

@@ -44,6 +44,7 @@ const std::vector<PresetSetting>& PaperPresetSettings() {
       {"region.edge_band_m", "0", "every blob is a wrinkle"},
       {"region.max_edge_fraction", "", "unused (edge_band_m 0)"},
       {"region.noise_factor", "0", "not in the paper: fixed thresholds"},
+      {"region.fold_gate", "false", "not in the paper: every blob is a wrinkle"},
       {"region.lower_threshold", "0.4", "L_t = 0.4"},
       {"region.upper_threshold", "0.95", "H_t = 0.95"},
       {"wild.authors_plus_one_bias", "false", "the mean"},

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/check.h"
+#include "perception/fold.h"
 
 namespace ironkit {
 
@@ -144,7 +145,8 @@ int ApplyEdgeBandGate(cv::Mat& region, const cv::Mat& inner_mask, double band_px
 }
 
 cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
-                      const cv::Mat& relief, double pixel_size, const RegionOptions& options, int* blobs) {
+                      const cv::Mat& relief, double pixel_size, const RegionOptions& options, int* blobs,
+                      const cv::Mat& fold_crests) {
   const int min_pixels =
       pixel_size > 0 ? static_cast<int>(std::ceil(options.min_blob_area_m2 / (pixel_size * pixel_size))) : 1;
   int kept = 0;
@@ -153,6 +155,7 @@ cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double l
     kept = ApplyReliefGate(region, relief, options.min_blob_relief);
   if (options.edge_band_m > 0 && pixel_size > 0 && kept > 0)
     kept = ApplyEdgeBandGate(region, inner_mask, options.edge_band_m / pixel_size, options.max_edge_fraction);
+  if (options.fold_gate && !fold_crests.empty() && kept > 0) kept = ApplyFoldGate(region, fold_crests);
   if (blobs) *blobs = kept;
   return region;
 }

@@ -44,11 +44,13 @@ int ApplyEdgeBandGate(cv::Mat& region, const cv::Mat& inner_mask, double band_px
 // blobs below options.min_blob_area_m2 removed, then the shared no-wrinkle decision (blobs
 // whose relief peak is below options.min_blob_relief dropped; skipped when it is 0 or relief
 // is empty), then the edge-band gate (blobs along the garment's outline dropped; skipped when
-// options.edge_band_m is 0). A detector with its own region stage passes its 0/1 image with (0.5, 2).
+// options.edge_band_m is 0), then the fold gate (blobs without a fold crest of fold_crests
+// dropped, perception/fold.h; skipped when options.fold_gate is false or fold_crests is empty).
+// A detector with its own region stage passes its 0/1 image with (0.5, 2).
 // Returns CV_8U 0/255; *blobs = the blobs kept.
 cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
                       const cv::Mat& relief, double pixel_size, const RegionOptions& options,
-                      int* blobs = nullptr);
+                      int* blobs = nullptr, const cv::Mat& fold_crests = cv::Mat());
 
 // Filled largest 8-connected blob of a binary image (empty image if none).
 cv::Mat LargestBlobFilled(const cv::Mat& binary);

@@ -64,6 +64,8 @@ json ToJson(const PerceptionResult& r, const Scan& scan, const PerceptionOptions
   j["excluded_tall_points"] = r.excluded_tall_points;
   j["garment_lift"] = r.garment_lift;
   j["relief_noise"] = r.relief_noise;
+  j["fold_noise"] = r.fold_noise;
+  j["fold_threshold"] = r.fold_threshold;
   j["effective_seed_height"] = r.effective_seed_height;
   j["effective_min_blob_relief"] = r.effective_min_blob_relief;
   j["plane_inliers"] = r.plane_inliers.size();

@@ -1,0 +1,182 @@
+#include "perception/fold.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+#include <opencv2/imgproc.hpp>
+
+#include "core/check.h"
+
+namespace ironkit {
+
+void FoldOptions::Check() const {
+  IRONKIT_CHECK_OPTION(near_distance > 0, "fold.near_distance", near_distance, "> 0 m");
+  IRONKIT_CHECK_OPTION(far_distance > near_distance, "fold.far_distance", far_distance, "> fold.near_distance");
+  IRONKIT_CHECK_OPTION(directions >= 2 && directions <= 64, "fold.directions", directions, "in [2, 64]");
+  IRONKIT_CHECK_OPTION(smoothing >= 0, "fold.smoothing", smoothing, ">= 0 m");
+  IRONKIT_CHECK_OPTION(min_prominence > 0, "fold.min_prominence", min_prominence, "> 0 m");
+  IRONKIT_CHECK_OPTION(noise_factor >= 0 && std::isfinite(noise_factor), "fold.noise_factor", noise_factor, ">= 0");
+  IRONKIT_CHECK_OPTION(max_side_step_ratio >= 0 && std::isfinite(max_side_step_ratio), "fold.max_side_step_ratio",
+                       max_side_step_ratio, ">= 0 (0 = no side test)");
+  IRONKIT_CHECK_OPTION(min_peak_ratio >= 0 && min_peak_ratio <= 1, "fold.min_peak_ratio", min_peak_ratio, "in [0, 1]");
+  IRONKIT_CHECK_OPTION(min_crest_length >= 0, "fold.min_crest_length", min_crest_length, ">= 0 m");
+  IRONKIT_CHECK_OPTION(outline_reach >= 0, "fold.outline_reach", outline_reach, ">= 0 m");
+  IRONKIT_CHECK_OPTION(max_outline_fraction > 0 && max_outline_fraction <= 1, "fold.max_outline_fraction",
+                       max_outline_fraction, "in (0, 1]");
+}
+
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Gaussian smoothing that ignores empty pixels (normalised by the smoothed weight), so the
+// garment's outline does not pull its height towards 0.
+cv::Mat SmoothKnown(const cv::Mat& height, const cv::Mat& known, double sigma_px) {
+  cv::Mat value = height.clone();
+  value.setTo(0, ~known);
+  if (sigma_px <= 0) {
+    value.setTo(kNaN, ~known);
+    return value;
+  }
+  cv::Mat weight;
+  known.convertTo(weight, CV_32F, 1.0 / 255.0);
+  cv::GaussianBlur(value, value, {0, 0}, sigma_px, 0, cv::BORDER_CONSTANT);
+  cv::GaussianBlur(weight, weight, {0, 0}, sigma_px, 0, cv::BORDER_CONSTANT);
+  cv::Mat out = value / cv::max(weight, 1e-6);
+  out.setTo(kNaN, ~known);
+  return out;
+}
+
+}  // namespace
+
+cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_size, double distance,
+                       const FoldOptions& options, double side_step_ratio) {
+  options.Check();
+  IRONKIT_CHECK(pixel_size > 0, "FoldProminence: pixel size must be > 0");
+  const cv::Mat known = (height == height) & (mask > 0);  // NaN != NaN
+  const cv::Mat h = SmoothKnown(height, known, options.smoothing / pixel_size);
+  cv::Mat best(h.size(), CV_32F, cv::Scalar(-std::numeric_limits<float>::infinity()));
+  cv::Mat side_step(h.size(), CV_32F, cv::Scalar(0.0f));  // |a - b| in the best direction
+  const double steps = distance / pixel_size;
+  for (int k = 0; k < options.directions; ++k) {
+    const double angle = M_PI * k / options.directions;
+    const int dx = static_cast<int>(std::lround(steps * std::cos(angle)));
+    const int dy = static_cast<int>(std::lround(steps * std::sin(angle)));
+    if (dx == 0 && dy == 0) continue;
+    for (int y = 0; y < h.rows; ++y) {
+      const int ya = y - dy, yb = y + dy;
+      if (ya < 0 || yb < 0 || ya >= h.rows || yb >= h.rows) continue;
+      const float* row = h.ptr<float>(y);
+      const float* ra = h.ptr<float>(ya);
+      const float* rb = h.ptr<float>(yb);
+      float* out = best.ptr<float>(y);
+      float* step = side_step.ptr<float>(y);
+      for (int x = 0; x < h.cols; ++x) {
+        const int xa = x - dx, xb = x + dx;
+        if (xa < 0 || xb < 0 || xa >= h.cols || xb >= h.cols) continue;
+        const float c = row[x], a = ra[xa], b = rb[xb];
+        if (!(c == c) || !(a == a) || !(b == b)) continue;  // both sides on the garment
+        const float p = c - std::max(a, b);
+        if (p > out[x]) {
+          out[x] = p;
+          step[x] = std::abs(a - b);
+        }
+      }
+    }
+  }
+  // The side test in the fold's own across direction (the best one): a narrow bulge seen
+  // along a layer's edge is a ridge, seen across it a step.
+  if (side_step_ratio > 0)
+    for (int y = 0; y < h.rows; ++y)
+      for (int x = 0; x < h.cols; ++x) {
+        float& p = best.at<float>(y, x);
+        if (std::isfinite(p) && side_step.at<float>(y, x) > side_step_ratio * std::max(p, 0.0f)) p = std::min(p, 0.0f);
+      }
+  best.setTo(kNaN, (best == -std::numeric_limits<float>::infinity()) | ~known);
+  return best;
+}
+
+double FoldNoise(const cv::Mat& prominence, const cv::Mat& mask) {
+  std::vector<float> v;
+  for (int y = 0; y < prominence.rows; ++y)
+    for (int x = 0; x < prominence.cols; ++x) {
+      const float p = prominence.at<float>(y, x);
+      if (mask.at<std::uint8_t>(y, x) && std::isfinite(p)) v.push_back(p);
+    }
+  if (v.size() < 50) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  const float median = v[v.size() / 2];
+  // Below the median only: crests (a minority, but on a crumpled shirt a large one) sit above.
+  std::vector<float> below;
+  for (float p : v)
+    if (p <= median) below.push_back(median - p);
+  if (below.empty()) return 0.0;
+  std::nth_element(below.begin(), below.begin() + below.size() / 2, below.end());
+  return 1.4826 * below[below.size() / 2];
+}
+
+FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::Mat& inner_mask,
+                          double pixel_size, const FoldOptions& options) {
+  FoldCrests out;
+  // The noise from every direction: skipping lopsided ones would bias noise upwards.
+  out.noise = FoldNoise(FoldProminence(height, mask, pixel_size, options.far_distance, options), inner_mask);
+  out.prominence = FoldProminence(height, mask, pixel_size, options.far_distance, options, options.max_side_step_ratio);
+  const cv::Mat near = FoldProminence(height, mask, pixel_size, options.near_distance, options);
+  out.threshold = std::max(options.min_prominence, options.noise_factor * out.noise);
+  cv::Mat candidate = cv::Mat::zeros(height.size(), CV_8U);
+  for (int y = 0; y < height.rows; ++y)
+    for (int x = 0; x < height.cols; ++x) {
+      const float far = out.prominence.at<float>(y, x), n = near.at<float>(y, x);
+      if (inner_mask.at<std::uint8_t>(y, x) && far >= out.threshold &&
+          (options.min_peak_ratio <= 0 || n >= options.min_peak_ratio * far))
+        candidate.at<std::uint8_t>(y, x) = 255;
+    }
+  // Distance to the garment's outline (the image border counts as outside).
+  cv::Mat padded, outline_distance;
+  cv::copyMakeBorder(mask > 0, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::distanceTransform(padded, outline_distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  const float reach_px = static_cast<float>(options.outline_reach / pixel_size);
+  // Elongation: the longer side of each crest piece's minimum-area rectangle.
+  cv::Mat labels;
+  const int n = cv::connectedComponents(candidate, labels, 8, CV_32S);
+  std::vector<std::vector<cv::Point2f>> pieces(n);
+  std::vector<int> near_outline(n, 0);
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x)
+      if (const int l = labels.at<int>(y, x)) {
+        pieces[l].emplace_back(x, y);
+        if (outline_distance.at<float>(y + 1, x + 1) <= reach_px) ++near_outline[l];
+      }
+  std::vector<char> keep(n, 0);
+  for (int l = 1; l < n; ++l) {
+    const cv::RotatedRect box = cv::minAreaRect(pieces[l]);
+    const double length = (std::max(box.size.width, box.size.height) + 1.0) * pixel_size;
+    const bool along_outline = options.outline_reach > 0 &&
+                               near_outline[l] > options.max_outline_fraction * static_cast<double>(pieces[l].size());
+    keep[l] = length >= options.min_crest_length && !along_outline;
+  }
+  out.crests = cv::Mat::zeros(height.size(), CV_8U);
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x)
+      if (keep[labels.at<int>(y, x)]) out.crests.at<std::uint8_t>(y, x) = 255;
+  return out;
+}
+
+int ApplyFoldGate(cv::Mat& region, const cv::Mat& crests) {
+  cv::Mat labels;
+  const int n = cv::connectedComponents(region, labels, 8, CV_32S);
+  std::vector<char> keep(n, 0);
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x)
+      if (crests.at<std::uint8_t>(y, x)) keep[labels.at<int>(y, x)] = 1;
+  keep[0] = 0;
+  int kept = 0;
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x)
+      if (!keep[labels.at<int>(y, x)]) region.at<std::uint8_t>(y, x) = 0;
+  for (int l = 1; l < n; ++l) kept += keep[l];
+  return kept;
+}
+
+}  // namespace ironkit
