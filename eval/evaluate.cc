@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -77,6 +78,58 @@ PerceptionOptions OptionsFor(const std::string& descriptor, const Dataset& datas
 
 namespace {
 
+// The PCL-way pair is timed alone (issue 25): while it runs no other scan's detector runs or
+// figures (EvaluateDataset's other jobs wait), and it gets every thread, as with one job. Runs
+// share; a waiting timing goes first (no run starts while one waits).
+class TimingAlone {
+ public:
+  void BeginRun() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    idle_.wait(lock, [&] { return !timing_ && timings_waiting_ == 0; });
+    ++runs_;
+  }
+  void EndRun() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    --runs_;
+    idle_.notify_all();
+  }
+  void BeginTiming() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    ++timings_waiting_;
+    idle_.wait(lock, [&] { return !timing_ && runs_ == 0; });
+    --timings_waiting_;
+    timing_ = true;
+  }
+  void EndTiming() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    timing_ = false;
+    idle_.notify_all();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable idle_;
+  int runs_ = 0, timings_waiting_ = 0;
+  bool timing_ = false;
+};
+
+TimingAlone& Alone() {
+  static TimingAlone alone;
+  return alone;
+}
+
+// A detector run (timing = false) or a PCL-way timing (true), for the scope's life.
+class AloneScope {
+ public:
+  explicit AloneScope(bool timing) : timing_(timing) { timing ? Alone().BeginTiming() : Alone().BeginRun(); }
+  ~AloneScope() { timing_ ? Alone().EndTiming() : Alone().EndRun(); }
+  AloneScope(const AloneScope&) = delete;
+  AloneScope& operator=(const AloneScope&) = delete;
+
+ private:
+  bool timing_;
+};
+
 // The PCL-way pair on the garment of a run (PclWayTimes): PCL's normals once, then both
 // descriptors on them, with the options of the runs (normals and WiLD of `wild`, RSD of `rsd`).
 PclWayTimes TimePclWay(const std::vector<Vec3f>& garment_board, const PerceptionOptions& wild,
@@ -141,17 +194,22 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
   std::string no_scene_status, no_scene_message;
   const bool time_pcl_way = options.pcl_way_times && options.sweep_grid.empty() &&
                             std::count(options.descriptors.begin(), options.descriptors.end(), "rsd") &&
-                            std::count(options.descriptors.begin(), options.descriptors.end(), "wild");
+                            std::count(options.descriptors.begin(), options.descriptors.end(), "wild") &&
+                            (!options.pcl_way_only || options.pcl_way_only->count(entry.name));
   std::vector<Vec3f> timed_garment;  // the "wild" run's garment, for the PCL-way pair
+  // The detectors' runs share the scene (plane, garment) and normals where their options agree:
+  // the same results, each run's timings still those of every stage it uses.
+  PerceptionMemo memo;
   for (std::size_t k = 0; k < options.descriptors.size(); ++k) {
     const std::string& name = options.descriptors[k];
     PerceptionOptions p = OptionsFor(name, dataset, &entry, options);
     p.threads = threads_per_run;
     DescriptorEval d;
     d.thresholds = {p.region.lower_threshold, p.region.upper_threshold};
+    const AloneScope run_share(false);
     try {
       Timer timer;
-      const PerceptionResult result = RunPerception(scan, p);
+      const PerceptionResult result = RunPerception(scan, p, &memo);
       const double wall = timer.Seconds();
       d = ScoreResult(scan, result, labels.per_vertex);
       d.regions = ScoreResultRegions(scan, result, labels.per_vertex, labels.region_ids,
@@ -201,9 +259,10 @@ ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const Ev
     out.message = no_scene_message;
   }
   if (time_pcl_way && timed_garment.size() >= 3) {
+    const AloneScope alone(true);
     try {
       out.pcl_way = TimePclWay(timed_garment, OptionsFor("wild", dataset, &entry, options),
-                               OptionsFor("rsd", dataset, &entry, options), threads_per_run);
+                               OptionsFor("rsd", dataset, &entry, options), DefaultThreads());
     } catch (const std::exception& e) {
       out.message += (out.message.empty() ? "" : "; ") + std::string("PCL-way timing failed: ") + e.what();
     }
@@ -356,14 +415,23 @@ std::vector<std::string> MissingScores(const DatasetEval& eval) {
   return out;
 }
 
+std::set<std::string> FirstScanNames(const Dataset& dataset, int n) {
+  std::set<std::string> names;
+  for (const DatasetScan& e : dataset.scans)
+    if (n < 0 || static_cast<int>(names.size()) < n) names.insert(e.name);
+  return names;
+}
+
 PclWaySummary SummarizePclWay(const std::vector<ScanEval>& scans) {
   PclWaySummary out;
+  out.of_scans = static_cast<int>(scans.size());
   double w = 0, r = 0;
   for (const ScanEval& s : scans) {
     if (!s.pcl_way) continue;
     w += s.pcl_way->normals_s + s.pcl_way->wild_s;
     r += s.pcl_way->normals_s + s.pcl_way->rsd_s;
     ++out.scans;
+    out.scan_names.push_back(s.entry.name);
   }
   if (out.scans) out.mean_wild_s = w / out.scans, out.mean_rsd_s = r / out.scans;
   return out;

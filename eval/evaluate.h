@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,8 @@ struct DescriptorEval {
 // Per scan, on the garment the evaluation segmented: PCL's normals once (pcl::NormalEstimationOMP,
 // the authors' way), then the PCL-way WiLD (perception/wild.h ComputeWildPcl) and PCL's RSD
 // (pcl::RSDEstimation) on those same normals, each timed. Both sides include the normals time.
+// Timed alone: no other scan's run or figure goes on meanwhile (with jobs > 1 they wait), and
+// with every thread (DefaultThreads()), as one job in flight would have.
 struct PclWayTimes {
   double normals_s = 0.0;
   double wild_s = 0.0;  // ComputeWildPcl alone
@@ -144,6 +147,11 @@ struct EvalOptions {
   // Time the PCL-way pair (PclWayTimes) on each scan when a WiLD run and "rsd" both run and
   // no sweep was asked for (tuning needs no times).
   bool pcl_way_times = true;
+  // ... and then only on the scans named here (none = every scan). The PCL way is most of an
+  // evaluation's time (paper10: 5-15 s a scan against ~2 s for all seven detectors; issue 25),
+  // so `ironkit eval` times it on the first scans of the dataset (--pcl-way-scans,
+  // FirstScanNames). Only the PCL-way times depend on it, never a score.
+  std::optional<std::set<std::string>> pcl_way_only;
   // Called after each scan (from the worker that finished it; calls are serialised). When it
   // throws, no further scan starts and EvaluateDataset rethrows once the scans in flight end.
   std::function<void(std::size_t done, std::size_t total, const ScanEval&)> on_scan_done;
@@ -174,6 +182,10 @@ PerceptionOptions OptionsFor(const std::string& descriptor, const Dataset& datas
 ScanEval EvaluateScan(const Dataset& dataset, const DatasetScan& entry, const EvalOptions& options,
                       int threads_per_run);
 
+// The names of the first n scans of the dataset in its order (n < 0: every scan), for
+// EvalOptions::pcl_way_only: the same scans whichever shard or resumed run evaluates them.
+std::set<std::string> FirstScanNames(const Dataset& dataset, int n);
+
 // @throws Error on invalid options only.
 DatasetEval EvaluateDataset(const Dataset& dataset, const EvalOptions& options);
 
@@ -188,6 +200,8 @@ std::vector<std::string> MissingScores(const DatasetEval& eval);
 struct PclWaySummary {
   std::optional<double> mean_wild_s, mean_rsd_s;  // normals + descriptor on each side
   int scans = 0;
+  int of_scans = 0;                     // the scans of the run
+  std::vector<std::string> scan_names;  // the scans with PCL-way times, in run order
 };
 PclWaySummary SummarizePclWay(const std::vector<ScanEval>& scans);
 

@@ -14,14 +14,22 @@ Scores ScoreMasks(const std::vector<std::uint8_t>& detected,
                   const std::vector<std::uint8_t>& labelled) {
   IRONKIT_CHECK(detected.size() == labelled.size(), "ScoreMasks: detected mask has ",
                 detected.size(), " vertices but the labels have ", labelled.size());
-  Scores s;
+  std::size_t a_count = 0, b_count = 0, both = 0;
   for (std::size_t i = 0; i < detected.size(); ++i) {
     const bool a = detected[i] != 0, b = labelled[i] != 0;
-    s.detected += a;
-    s.labelled += b;
-    s.intersection += a && b;
-    s.union_size += a || b;
+    a_count += a;
+    b_count += b;
+    both += a && b;
   }
+  return ScoresFromCounts(a_count, b_count, both);
+}
+
+Scores ScoresFromCounts(std::size_t detected, std::size_t labelled, std::size_t intersection) {
+  Scores s;
+  s.detected = detected;
+  s.labelled = labelled;
+  s.intersection = intersection;
+  s.union_size = detected + labelled - intersection;
   s.correct_nothing = s.union_size == 0;
   s.jsi = s.correct_nothing ? 1.0 : double(s.intersection) / double(s.union_size);
   if (s.detected > 0) s.precision = double(s.intersection) / double(s.detected);

@@ -40,6 +40,9 @@ struct Scores {
 Scores ScoreMasks(const std::vector<std::uint8_t>& detected,
                   const std::vector<std::uint8_t>& labelled);
 
+// The scores of sets with these sizes (|A|, |B|, |A n B|): what ScoreMasks returns for them.
+Scores ScoresFromCounts(std::size_t detected, std::size_t labelled, std::size_t intersection);
+
 // Per input vertex: 1 when the vertex is a garment point whose pixel is in the wrinkle region
 // (PerceptionResult::garment_wrinkle), mapped through Scan::input_index.
 // @throws Error when the result does not belong to the scan (index out of range, sizes).

@@ -97,8 +97,14 @@ std::vector<ClaimVerdict> CheckPaperClaims(const std::map<std::string, Descripto
   const auto wild = summary.find("wild");
   if (wild == summary.end() || !rsd) return out;
   const bool partial = wild->second.partial() || rsd->partial();
+  std::string timed_on = std::to_string(pcl_way.scans) + " scans";
+  if (pcl_way.scans < pcl_way.of_scans) {  // a subset (eval --pcl-way-scans): name it
+    timed_on = std::to_string(pcl_way.scans) + " of " + std::to_string(pcl_way.of_scans) + " scans";
+    for (std::size_t i = 0; i < pcl_way.scan_names.size(); ++i)
+      timed_on += (i ? ", " : ": ") + pcl_way.scan_names[i];
+  }
   out.push_back(Speed("pcl", "pair PCL way (PCL normals + the PCL-way WiLD vs the same PCL normals + PCL's RSD, " +
-                                 std::to_string(pcl_way.scans) + " scans)",
+                                 timed_on + ")",
                       partial ? std::nullopt : pcl_way.mean_wild_s, partial ? std::nullopt : pcl_way.mean_rsd_s,
                       true, partial ? "the means are partial" : "no PCL-way times in this run"));
   const DetectorInfo* rsd_info = FindDetector("rsd");

@@ -43,8 +43,18 @@ std::vector<Scores> SweepScan(const Scan& scan, const PerceptionResult& result,
     out.assign(grid.size(), s);
     return out;
   }
-  PerceptionResult view;  // only the fields DetectedInputMask reads
-  view.garment = result.garment;
+  // Per pair only the garment's vertices can change (issue 25: scoring whole-scan masks per pair
+  // was a tenth of the main command): each garment point's input vertex, checked once by
+  // GarmentInputMask, then per pair the flagged vertices counted once each (stamp = pair).
+  const std::vector<std::uint8_t> garment_mask = GarmentInputMask(scan, result);
+  IRONKIT_CHECK(garment_mask.size() == labels.size(), "SweepScan: the scan has ", garment_mask.size(),
+                " input vertices but the labels have ", labels.size());
+  std::vector<std::uint32_t> vertex_of(result.garment.size());
+  for (std::size_t g = 0; g < result.garment.size(); ++g) vertex_of[g] = scan.input_index[result.garment[g]];
+  std::size_t labelled = 0;
+  for (std::uint8_t l : labels) labelled += l != 0;
+  std::vector<std::uint32_t> counted_in_pair(labels.size(), 0);
+  std::uint32_t pair = 0;
   // The relief gate at the run's own noise-adapted level (RegionOptions::noise_factor).
   RegionOptions run_region = region;
   if (region.min_blob_relief > 0 && result.effective_min_blob_relief > 0)
@@ -54,12 +64,18 @@ std::vector<Scores> SweepScan(const Scan& scan, const PerceptionResult& result,
     const cv::Mat rgn = WrinkleRegion(result.normalized_image, result.inner_mask, t.lower, t.upper,
                                       result.relief_image, result.grid.pixel_size, run_region);
     const std::uint8_t* px = rgn.ptr<std::uint8_t>(0);  // continuous (freshly allocated)
-    view.garment_wrinkle.assign(result.garment.size(), 0);
+    ++pair;
+    std::size_t detected = 0, intersection = 0;
     for (std::size_t g = 0; g < result.garment.size(); ++g) {
       const std::int32_t p = result.garment_pixel[g];
-      if (p >= 0 && p < static_cast<std::int32_t>(rgn.total()) && px[p]) view.garment_wrinkle[g] = 1;
+      if (p < 0 || p >= static_cast<std::int32_t>(rgn.total()) || !px[p]) continue;
+      const std::uint32_t v = vertex_of[g];
+      if (counted_in_pair[v] == pair) continue;
+      counted_in_pair[v] = pair;
+      ++detected;
+      intersection += labels[v] != 0;
     }
-    out.push_back(ScoreMasks(DetectedInputMask(scan, view), labels));
+    out.push_back(ScoresFromCounts(detected, labelled, intersection));
   }
   return out;
 }

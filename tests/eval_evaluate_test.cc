@@ -12,6 +12,7 @@
 #include "eval/dataset.h"
 #include "eval/evaluate.h"
 #include "eval/metrics.h"
+#include "eval/paper_claims.h"
 #include "eval/report.h"
 #include "eval/sweep.h"
 #include "io/scan_io.h"
@@ -148,6 +149,38 @@ TEST_F(EvalEndToEnd, ScoresEqualADirectComputationAndTheSweepReproducesThePipeli
   EXPECT_TRUE(swept.descriptors.at("wild").sweep_reproduces_run);
   ASSERT_EQ(swept.descriptors.at("wild").sweep.size(), 2u);
   EXPECT_EQ(swept.descriptors.at("wild").sweep[0].intersection, inter);
+}
+
+// Issue 25: the PCL way is timed on the named scans only (eval --pcl-way-scans), and the
+// speed verdict names them; the scores do not change.
+TEST_F(EvalEndToEnd, PclWayIsTimedOnTheFirstScansOnlyAndTheVerdictNamesThem) {
+  const Dataset ds = ReadDataset(dir_->string());
+  ASSERT_EQ(ds.scans.size(), 4u);
+  EXPECT_EQ(FirstScanNames(ds, -1).size(), 4u);
+  EXPECT_TRUE(FirstScanNames(ds, 0).empty());
+  EXPECT_EQ(FirstScanNames(ds, 1), std::set<std::string>{"a_ridge"});
+  EvalOptions options = WildOnly();
+  options.descriptors = {"wild", "rsd"};
+  options.jobs = 2;
+  const DatasetEval every = EvaluateDataset(ds, options);
+  options.pcl_way_only = FirstScanNames(ds, 1);
+  const DatasetEval first = EvaluateDataset(ds, options);
+  ASSERT_EQ(first.scans.size(), 4u);
+  ASSERT_TRUE(every.scans[0].pcl_way);
+  ASSERT_TRUE(first.scans[0].pcl_way);
+  EXPECT_GT(first.scans[0].pcl_way->garment_points, 0u);
+  for (std::size_t i = 1; i < 4; ++i) EXPECT_FALSE(first.scans[i].pcl_way) << first.scans[i].entry.name;
+  EXPECT_EQ(first.scans[0].descriptors.at("rsd").scores.intersection,
+            every.scans[0].descriptors.at("rsd").scores.intersection);
+  EXPECT_EQ(first.scans[0].descriptors.at("wild").scores.jsi, every.scans[0].descriptors.at("wild").scores.jsi);
+  const PclWaySummary pcl = SummarizePclWay(first.scans);
+  EXPECT_EQ(pcl.scans, 1);
+  EXPECT_EQ(pcl.of_scans, 4);
+  EXPECT_EQ(pcl.scan_names, std::vector<std::string>{"a_ridge"});
+  bool named = false;
+  for (const ClaimVerdict& v : CheckPaperClaims(first.summary, pcl))
+    if (v.wild_run == "pcl") named = v.text.find("1 of 4 scans: a_ridge") != std::string::npos;
+  EXPECT_TRUE(named);
 }
 
 TEST_F(EvalEndToEnd, ReportFilesAndSchema) {

@@ -100,6 +100,65 @@ TEST(Pipeline, NoPlaneIsAStatus) {
   EXPECT_FALSE(r.message.empty());
 }
 
+// Issue 25: runs of several detectors on one scan share the scene and the normals through a
+// memo, with the results each run computes alone, and the reused stages' measured times.
+TEST(Pipeline, MemoSharesTheSceneAndNormalsOnlyWhereTheirOptionsAgree) {
+  testing::RidgeSpec ridge;
+  ridge.y = 0.03;
+  const Scan scene = testing::MakeBoardScene({ridge}, 0.003, 0.0005);
+  PerceptionOptions wild, rsd;
+  rsd.detector = "rsd";
+  const PerceptionResult wild_alone = RunPerception(scene, wild);
+  const PerceptionResult rsd_alone = RunPerception(scene, rsd);
+  PerceptionMemo memo;
+  const PerceptionResult wild_first = RunPerception(scene, wild, &memo);
+  EXPECT_EQ(memo.scan, &scene);
+  EXPECT_FALSE(memo.normals_key.empty());
+  const PerceptionResult rsd_shared = RunPerception(scene, rsd, &memo);
+  EXPECT_EQ(wild_first.garment, wild_alone.garment);
+  EXPECT_EQ(rsd_shared.garment, rsd_alone.garment);
+  EXPECT_EQ(rsd_shared.garment_wrinkle, rsd_alone.garment_wrinkle);
+  const auto same_values = [](const std::vector<float>& a, const std::vector<float>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (!(a[i] == b[i] || (std::isnan(a[i]) && std::isnan(b[i])))) return false;
+    return !a.empty();
+  };
+  EXPECT_TRUE(same_values(rsd_shared.descriptor, rsd_alone.descriptor));
+  EXPECT_TRUE(same_values(wild_first.descriptor, wild_alone.descriptor));
+  EXPECT_EQ(rsd_shared.wrinkleness, rsd_alone.wrinkleness);
+  EXPECT_EQ(rsd_shared.detector, "rsd");
+  // Reused, so the times are the first run's, and they count in the total.
+  EXPECT_EQ(rsd_shared.Timing("plane"), wild_first.Timing("plane"));
+  EXPECT_EQ(rsd_shared.Timing("segmentation"), wild_first.Timing("segmentation"));
+  EXPECT_EQ(rsd_shared.Timing("normals"), wild_first.Timing("normals"));
+  EXPECT_GE(rsd_shared.Timing("total"), rsd_shared.Timing("plane") + rsd_shared.Timing("segmentation") +
+                                            rsd_shared.Timing("normals"));
+  // Other normals options: the scene is shared, the normals are not.
+  PerceptionOptions wide = wild;
+  wide.normals.radius = 0.03;
+  const std::string wild_normals_key = memo.normals_key;
+  const PerceptionResult wide_shared = RunPerception(scene, wide, &memo);
+  EXPECT_EQ(wide_shared.Timing("plane"), wild_first.Timing("plane"));
+  EXPECT_NE(memo.normals_key, wild_normals_key);
+  EXPECT_TRUE(same_values(wide_shared.descriptor, RunPerception(scene, wide).descriptor));
+  EXPECT_FALSE(same_values(wide_shared.descriptor, wild_first.descriptor));
+  // Other scene options: nothing is shared.
+  PerceptionOptions other_plane = wild;
+  other_plane.plane.distance_threshold = 0.015;
+  EXPECT_NE(SceneKey(other_plane), SceneKey(wild));
+  EXPECT_EQ(SceneKey(rsd), SceneKey(wild));
+  const PerceptionResult replanned = RunPerception(scene, other_plane, &memo);
+  EXPECT_EQ(memo.scene_key, SceneKey(other_plane));
+  EXPECT_EQ(memo.normals_key, wild_normals_key);  // the scene anew, so its normals too
+  EXPECT_EQ(replanned.garment, RunPerception(scene, other_plane).garment);
+  // Another scan: the memo starts afresh.
+  const Scan flat = testing::MakeBoardScene({}, 0.003, 0.0005);
+  const PerceptionResult flat_shared = RunPerception(flat, wild, &memo);
+  EXPECT_EQ(flat_shared.garment, RunPerception(flat, wild).garment);
+  EXPECT_EQ(memo.scan, &flat);
+}
+
 TEST(Pipeline, RobotFrameIsTheGivenTransformOfTheScanFrame) {
   testing::RidgeSpec ridge;
   PerceptionOptions o;

@@ -41,6 +41,11 @@
 namespace ironkit::cli {
 namespace {
 namespace fs = std::filesystem;
+
+// The PCL way is timed on the first scan only by default (issue 25): on paper10 it cost 95 s of
+// the main command's 153 s when timed on all 10 scans, and its speed ratio is per scan (each
+// side on the same garment and the same PCL normals). `--pcl-way-scans all` times every scan.
+const char* const kDefaultPclWayScans = "1";
 using eval::ThresholdPair;
 
 std::vector<std::string> SplitList(const std::string& s) {
@@ -609,7 +614,7 @@ int RunEval(int argc, char** argv) {
   std::vector<std::string> datasets, gates, settings, sbatch_args;
   std::string outdir, descriptors_arg = "wild,rsd", config, label_field = "label", tune, reference, floors_file,
                       up, figures_arg = "labels,wild2d", shard_arg, thresholds_file, merge_dir,
-                      watch_dir, tune_merge_dir;
+                      watch_dir, tune_merge_dir, pcl_way_scans_arg = kDefaultPclWayScans;
   bool no_tune = false, quiet = false, progress = false, no_figures = false, resume = false,
        tune_only = false, slurm = false, allow_missing = false;
   int jobs = 1, threads = 0;
@@ -647,8 +652,10 @@ int RunEval(int argc, char** argv) {
   app.add_option("--floors", floors_file,
                  "committed absolute JSI floors per descriptor and per scan (e.g. "
                  "eval/floors/paper10.json); exit 3 when one is crossed or cannot be checked");
-  app.add_option("-j,--jobs", jobs, "scans evaluated in parallel (memory grows with it)")
-      ->capture_default_str()
+  app.add_option("-j,--jobs", jobs,
+                 "scans evaluated in parallel (memory grows with it; default: 2, 1 with one thread: while "
+                 "one scan's figures are drawn or its serial stages run, the other scan keeps the second "
+                 "core busy)")
       ->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "total worker threads (default: all cores), split among jobs")
       ->check(CLI::NonNegativeNumber);
@@ -657,6 +664,11 @@ int RunEval(int argc, char** argv) {
                  "labels,wild2d)")
       ->capture_default_str();
   app.add_flag("--no-figures", no_figures, "no figures");
+  app.add_option("--pcl-way-scans", pcl_way_scans_arg,
+                 "time the PCL way (PCL normals + PCL-way WiLD and PCL's RSD, for the speed claim) on the "
+                 "first N scans of each dataset (its order), or 'all'; 0 = not at all. It costs 5-15 s "
+                 "a paper10 scan, more than all the detectors' runs together")
+      ->capture_default_str();
   app.add_flag("--resume", resume,
                "continue the run in OUTDIR: scans already in its results log are not redone (the "
                "options, build and thresholds must be the same; starts afresh when there is no log)");
@@ -700,6 +712,7 @@ int RunEval(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "only errors on stderr");
   app.add_flag("--progress", progress, "force the progress bar on stderr even when not a terminal");
   if (const int rc = ParseCommandLine(app, argc, argv, quiet, progress, &threads); rc >= 0) return rc;
+  if (!app.count("--jobs")) jobs = std::min(2, DefaultThreads());
 
   if (!watch_dir.empty()) return WatchSlurmEval(watch_dir);
   if (!tune_merge_dir.empty()) {
@@ -844,6 +857,19 @@ int RunEval(int argc, char** argv) {
     return 2;
   }
   options.jobs = jobs;
+  int pcl_way_scans = -1;
+  if (pcl_way_scans_arg != "all") {
+    try {
+      std::size_t used = 0;
+      pcl_way_scans = std::stoi(pcl_way_scans_arg, &used);
+      if (used != pcl_way_scans_arg.size() || pcl_way_scans < 0) throw std::invalid_argument("");
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "ironkit eval: --pcl-way-scans '%s': not a count >= 0 or 'all'\n",
+                   EscapeInvalidUtf8(pcl_way_scans_arg, true).c_str());
+      return 2;
+    }
+  }
+  options.pcl_way_times = pcl_way_scans != 0;
   // Without --up, a config or --set plane.up: the dataset's up where it has one, else auto.
   const std::string up_default = UpComesFromDataset(up, config, settings) ? "auto" : up;
   for (const std::string& d : descriptors) {
@@ -1109,6 +1135,7 @@ int RunEval(int argc, char** argv) {
     eval::ResultsLogWriter writer(log_path, header, start.keep_bytes);
 
     eval::EvalOptions run = options;
+    run.pcl_way_only = eval::FirstScanNames(set, pcl_way_scans);  // of the whole dataset, not the shard
     run.should_stop = &StopSignals::Stopped;
     run.on_scan_done = [&](std::size_t done, std::size_t, const eval::ScanEval& s) {
       writer.Append(eval::ScanEvalToJson(s, out));

@@ -14,6 +14,7 @@
 #include "perception/board_outline.h"
 #include "perception/detector_height.h"
 #include "perception/detectors.h"
+#include "perception/options_json.h"
 #include "perception/overhang.h"
 #include "perception/projection.h"
 #include "perception/region.h"
@@ -50,11 +51,23 @@ namespace {
 class StageClock {
  public:
   explicit StageClock(PerceptionResult& r) : result_(r) {}
-  void Stage(const std::string& name) {
+  double Stage(const std::string& name) {
     const double s = timer_.Seconds();
     result_.timings_s.emplace_back(name, s);
     total_ += s;
     log::Progress("[perceive] " + name + " " + std::to_string(s) + " s");
+    timer_.Reset();
+    return s;
+  }
+  // A stage an earlier run measured (PerceptionMemo): its time, not this run's copy of it.
+  void Reused(const std::string& name, double s) {
+    result_.timings_s.emplace_back(name, s);
+    total_ += s;
+    timer_.Reset();
+  }
+  // Stages already in the result (the memo's scene): counted in the total.
+  void Reused(const std::vector<std::pair<std::string, double>>& stages) {
+    for (const auto& [name, s] : stages) total_ += s;
     timer_.Reset();
   }
   void Finish() { result_.timings_s.emplace_back("total", total_ + timer_.Seconds()); }
@@ -65,22 +78,9 @@ class StageClock {
   double total_ = 0;
 };
 
-}  // namespace
-
-PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& options_in) {
-  options_in.Check();
-  PerceptionOptions options = options_in;
-  const int threads = ResolveThreads(options.threads);
-  options.normals.threads = options.normals.threads > 0 ? options.normals.threads : threads;
-  options.wild.threads = options.wild.threads > 0 ? options.wild.threads : threads;
-  options.rsd.threads = options.rsd.threads > 0 ? options.rsd.threads : threads;
-  const DetectorInfo& detector = *FindDetector(options.detector);
-
-  PerceptionResult result;
-  result.detector = options.detector;
-  StageClock clock(result);
-  IRONKIT_CHECK(!scan.points.empty(), "scan '", scan.source, "' has no points");
-
+// Stages 1-2 into `result`: false when the scan has no plane or no garment (status and
+// message set). Reads only the options SceneKey keeps.
+bool FindScene(const Scan& scan, PerceptionOptions& options, PerceptionResult& result, StageClock& clock) {
   // 1. Up axis (given, or from the scan's evidence) and the board plane.
   result.up_source = options.plane.up_source;
   if (options.plane.estimate_up) {
@@ -102,8 +102,7 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
             << plane.up.y() << "," << plane.up.z() << ", from " << result.up_source
             << "; try --up)";
     result.message = message.str();
-    clock.Finish();
-    return result;
+    return false;
   }
   result.plane_scan = plane.coefficients;
   result.plane_inliers = plane.inliers;
@@ -183,20 +182,85 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
                                std::to_string(options.segmentation.min_colour_separation) + ")"
                          : "no garment cluster of >= " + std::to_string(options.segmentation.min_cluster_size) +
                                " points among " + std::to_string(candidates.size()) + " board-plane points";
-    clock.Finish();
-    return result;
+    return false;
   }
   result.garment = seg.garment;
   result.garment_board.reserve(seg.garment.size());
   for (std::uint32_t i : seg.garment) result.garment_board.push_back(points_board[i]);
+  return true;
+}
+
+}  // namespace
+
+std::string SceneKey(const PerceptionOptions& options) {
+  nlohmann::json j = ToJson(options);
+  for (const char* later : {"detector", "normals", "wild", "rsd", "height", "shape_index", "projection",
+                            "region", "path", "robot_from_scan"})
+    j.erase(later);
+  j["plane"]["up_source"] = options.plane.up_source;  // copied into the result, not in the JSON
+  return j.dump();
+}
+
+namespace {
+
+// The options the normals depend on (the JSON's and those it leaves out: speed and rounding).
+std::string NormalsKey(const PerceptionOptions& options) {
+  nlohmann::json j = ToJson(options).at("normals");
+  j["threads"] = options.normals.threads;
+  j["cells_per_radius"] = options.normals.cells_per_radius;
+  j["simd"] = static_cast<int>(options.normals.simd);
+  return j.dump();
+}
+
+}  // namespace
+
+PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& options_in, PerceptionMemo* memo) {
+  options_in.Check();
+  PerceptionOptions options = options_in;
+  const int threads = ResolveThreads(options.threads);
+  options.normals.threads = options.normals.threads > 0 ? options.normals.threads : threads;
+  options.wild.threads = options.wild.threads > 0 ? options.wild.threads : threads;
+  options.rsd.threads = options.rsd.threads > 0 ? options.rsd.threads : threads;
+  const DetectorInfo& detector = *FindDetector(options.detector);
+
+  PerceptionResult result;
+  result.detector = options.detector;
+  StageClock clock(result);
+  IRONKIT_CHECK(!scan.points.empty(), "scan '", scan.source, "' has no points");
+
+  // 1-2. The scene: up axis, board plane and garment (or the memo's, from the same options).
+  if (memo && memo->scan != &scan) *memo = PerceptionMemo{};
+  const std::string scene_key = memo ? SceneKey(options) : std::string();
+  bool found = false;
+  if (memo && memo->scan == &scan && memo->scene_key == scene_key) {
+    result = memo->scene;
+    result.detector = options.detector;
+    found = memo->scene_found;
+    clock.Reused(result.timings_s);
+  } else {
+    found = FindScene(scan, options, result, clock);
+    if (memo) *memo = PerceptionMemo{&scan, scene_key, found, result, "", {}, 0.0};
+  }
+  if (!found) {
+    clock.Finish();
+    return result;
+  }
+  const Eigen::Isometry3d board_from_scan = result.grid.board_from_scan;
 
   // 3. Normals (only for detectors that use them) and the descriptor, on the garment in the
   // board frame.
   NormalsResult normals;
   if (detector.needs_normals) {
-    normals = EstimateNormals(result.garment_board, options.normals);
+    const std::string normals_key = memo ? NormalsKey(options) : std::string();
+    if (memo && memo->normals_key == normals_key) {
+      normals = memo->normals;
+      clock.Reused("normals", memo->normals_s);
+    } else {
+      normals = EstimateNormals(result.garment_board, options.normals);
+      const double seconds = clock.Stage("normals");
+      if (memo) memo->normals_key = normals_key, memo->normals = normals, memo->normals_s = seconds;
+    }
     result.garment_normals = normals.normals;
-    clock.Stage("normals");
   }
   result.descriptor = detector.compute(DetectorInput{result.garment_board, normals, options});
   IRONKIT_CHECK(result.descriptor.size() == result.garment_board.size(), "detector '", detector.name,
