@@ -79,6 +79,10 @@ void WritePng(const std::string& path, const cv::Mat& img) {
   png_set_IHDR(png, info, static_cast<png_uint_32>(img.cols), static_cast<png_uint_32>(img.rows),
                img.depth() == CV_16U ? 16 : 8, kColorType[img.channels()], PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  // zlib's fastest level and one fixed filter (issue 25): the same pixels; figures and label
+  // images are mostly flat colour, where this cut the writer's time in eval (140 figures).
+  png_set_compression_level(png, 1);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_write_info(png, info);
   if (img.depth() == CV_16U) png_set_swap(png);  // PNG stores 16-bit samples big-endian
   png_write_image(png, rows.data());
