@@ -91,11 +91,12 @@ TEST(FoldTest, AFlatToppedBandIsNotAFold) {
       const double d = std::abs((x - kSize / 2) * kPixel);
       h.at<float>(y, x) += static_cast<float>(d < 0.015 ? 0.008 : d < 0.02 ? 0.008 * (0.02 - d) / 0.005 : 0.0);
     }
-  EXPECT_EQ(cv::countNonZero(Crests(h).crests), 0);
-  // The same band with the peak test off is a "fold": the test is what rejects it.
-  FoldOptions o;
-  o.min_peak_ratio = 0;
-  EXPECT_GT(cv::countNonZero(Crests(h, o).crests), 0);
+  FoldOptions peaked;
+  peaked.min_peak_ratio = 0.15;
+  EXPECT_EQ(cv::countNonZero(Crests(h, peaked).crests), 0);
+  // With the peak test off (the default, see FoldOptions) the band is a "fold": the test is
+  // what rejects it.
+  EXPECT_GT(cv::countNonZero(Crests(h).crests), 0);
 }
 
 TEST(FoldTest, TheRoundedEdgeOfAFoldedOverLayerIsNotAFold) {

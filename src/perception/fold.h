@@ -7,9 +7,9 @@
 //   how far p stands above BOTH sides at distance d. On a step one side stays at p's height,
 //   so the prominence is ~0 whatever the step's height; at a fold's crest it is the fold's
 //   height (minus what the flanks keep at d).
-// A crest pixel has prominence >= threshold at far_distance, and is peaked rather than
-// flat-topped: its prominence at near_distance is at least min_peak_ratio of the far one (the
-// flat top of a collar band or a placket wider than 2 x near_distance gives ~0 there). Crest
+// A crest pixel has prominence >= threshold at far_distance, and (min_peak_ratio > 0) is peaked
+// rather than flat-topped: its prominence at near_distance is at least min_peak_ratio of the far
+// one (the flat top of a collar band or a placket wider than 2 x near_distance gives ~0). Crest
 // pieces shorter than min_crest_length are texture or noise, not creases.
 // The threshold is max(min_prominence, noise_factor x the scan's own prominence noise): the
 // one-sided spread (1.4826 x median distance below the median) of the far prominence over
@@ -32,7 +32,11 @@ struct FoldOptions {
   // x the prominence noise: real single depth frames (CloPeMa, uc3m: noise 1.7-2.7 mm,
   // quantisation stripes, terry) raise the threshold to 6-10 mm.
   double noise_factor = 3.5;
-  double min_peak_ratio = 0.15;    // near / far prominence at a crest (peaked, not flat-topped)
+  // Near / far prominence at a crest (peaked, not flat-topped). Off by default (0): at 0.15
+  // the test fragmented the crests of paper10's wide folds (height JSI 0.867 -> 0.746, 0.05:
+  // 0.831, 0: 0.872) for little gain on the real development frames (false area 173 vs 204
+  // cm² a frame); 0.15 rejects a collar band's or placket's flat top (tests/perception_fold_test.cc).
+  double min_peak_ratio = 0.0;
   // A crest's two sides (in its best direction) may differ by at most this x its prominence: the
   // rounded edge of a folded-over layer (a blanket's fold, a leg on the other) bulges a little
   // above the top layer, but its sides are the table and the layer, a step of the cloth's
