@@ -8,6 +8,7 @@
 
 #include "cli_run.h"
 #include "fusion/fuse.h"
+#include "fusion/sequence.h"
 #include "fusion/truth.h"
 #include "io/scan_io.h"
 
@@ -74,10 +75,27 @@ TEST_F(FuseSequence, WithTruePosesTheMeshLiesOnTheTrueSurface) {
   EXPECT_LE(e.rms, 0.0015);
 }
 
-// Not here yet (issue 26 stays open): with ICP tracking instead of the true poses the
-// trajectory drifts (338 mm RMS over these 60 frames, measured at 7baf0fe) without the lost-track
-// check firing; a test of the issue's bounds (<= 5 mm trajectory, <= 3 mm mesh) belongs here once
-// tracking meets them. Tracking on a scene with enough geometry is tested in fusion_tsdf_test.
+// ICP tracking (no poses): depth-only ICP drifted to 338 mm RMS over these 60 frames (measured
+// at 7baf0fe) without the lost-track check firing: the board, the garment and the floor are
+// near-parallel planes, blind to a slide along them. With the colour term (tracking.h) it
+// measured 7.7 mm; the issue's targets (<= 5 mm trajectory, <= 3 mm mesh) are not met yet, so
+// this bounds what tracking does today (a regression test), not the target.
+TEST_F(FuseSequence, TrackedTrajectoryAndMeshStayNearTheTruth) {
+  const std::string out = (kDir / "tracked.ply").string();
+  const auto r = RunIronkit("fuse " + (kDir / "seq").string() + " -o " + out + " --voxel 0.004");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fusion::RgbdSequence seq = fusion::ReadSequence((kDir / "seq").string(), fusion::SequenceOptions());
+  const auto truth = fusion::PosesForFrames(seq, fusion::ReadTumPoses(seq.groundtruth), seq.groundtruth, 0.02);
+  const auto tracked = fusion::PosesForFrames(seq, fusion::ReadTumPoses((kDir / "tracked.poses.txt").string()),
+                                              "tracked.poses.txt", 0.02);
+  const double rms = fusion::TrajectoryRmsError(truth, tracked);
+  const SurfaceError e = GradeMesh(ReadScan(out), truth[0] * tracked[0].inverse());
+  std::printf("tracked: trajectory RMS %.2f mm; mesh RMS %.3f mm over %zu board/garment vertices\n", rms * 1000,
+              e.rms * 1000, e.graded);
+  EXPECT_LE(rms, 0.012);
+  EXPECT_GT(e.graded, 20000u);
+  EXPECT_LE(e.rms, 0.004);
+}
 
 }  // namespace
 }  // namespace ironkit

@@ -18,6 +18,7 @@ struct Sphere {
 
 struct AnalyticScene {
   std::vector<Sphere> spheres = {{{0.0, 0.0, 0.08}, 0.12}, {{0.25, 0.12, 0.05}, 0.07}};
+  double checker = 0;  // > 0: the floor is a two-colour checkerboard of squares this wide (m)
   // Distance of p to the nearest surface (floor or sphere).
   double Distance(const Eigen::Vector3d& p) const {
     double d = std::abs(p.z());
@@ -49,6 +50,11 @@ struct AnalyticScene {
     *t_out = best;
     return which;
   }
+  Rgb FloorColor(const Eigen::Vector3d& p) const {
+    if (checker <= 0) return Rgb{40, 200, 40};
+    const long cell = std::lround(std::floor(p.x() / checker)) + std::lround(std::floor(p.y() / checker));
+    return cell % 2 == 0 ? Rgb{40, 200, 40} : Rgb{230, 230, 230};
+  }
   fusion::DepthImage Render(const PinholeCamera& K, const Eigen::Isometry3d& world_from_camera) const {
     fusion::DepthImage img;
     img.width = K.width;
@@ -63,7 +69,7 @@ struct AnalyticScene {
         if (which < 0) continue;
         const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
         img.depth[i] = static_cast<float>(t);  // dir has z_cam = 1: t is the depth
-        img.color[i] = which == 0 ? Rgb{40, 200, 40} : Rgb{220, 30, 30};
+        img.color[i] = which == 0 ? FloorColor(world_from_camera.translation() + t * dir) : Rgb{220, 30, 30};
       }
     return img;
   }

@@ -177,6 +177,48 @@ TEST(Tracking, ReportsALostTrack) {
   EXPECT_FALSE(r.problem.empty());
 }
 
+// A floor (no spheres; a checkerboard of `checker` m squares when > 0) seen from above, then
+// from `slid`: the camera moved by `move` (world) and turned by `turn` rad about the vertical;
+// tracked with the first frame as the colour reference.
+TrackingResult TrackAlongTheFloor(double checker, const Eigen::Vector3d& move, double turn, Eigen::Isometry3d* slid) {
+  AnalyticScene scene;
+  scene.spheres.clear();
+  scene.checker = checker;
+  const PinholeCamera K = TestCamera();
+  TsdfVolume volume(FourMm());
+  const Eigen::Isometry3d first = LookAt(Eigen::Vector3d(0.0, -0.2, 0.8), Eigen::Vector3d(0.0, 0.0, 0.0));
+  const DepthImage first_image = scene.Render(K, first);
+  volume.Integrate(first_image, K, first);
+  *slid = first;
+  slid->translation() += move;
+  slid->linear() = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * first.linear();
+  return TrackFrame(volume, scene.Render(K, *slid), K, first, TrackingOptions(), ColorReference{&first_image, first});
+}
+
+// A floor of one colour: moving along it changes neither the depth nor the image. Depth-only
+// ICP took such a frame as tracked (the old code's step along the null directions: metres).
+TEST(Tracking, NamesADegenerateSceneAsLost) {
+  Eigen::Isometry3d slid;
+  const TrackingResult r = TrackAlongTheFloor(0.0, Eigen::Vector3d(0.02, 0.01, 0.0), 0.0, &slid);
+  EXPECT_FALSE(r.ok) << "tracked " << (r.world_from_camera.translation() - slid.translation()).norm() * 1000
+                     << " mm from the true pose";
+  EXPECT_NE(r.problem.find("degenerate"), std::string::npos) << r.problem;
+  EXPECT_LT(r.conditioning, TrackingOptions().min_conditioning);
+}
+
+// The same floor with a checkerboard on it: the colour term sees the slide that depth cannot.
+TEST(Tracking, ColourTermTracksAlongATexturedPlane) {
+  Eigen::Isometry3d slid;
+  const TrackingResult r = TrackAlongTheFloor(0.05, Eigen::Vector3d(0.012, 0.008, 0.0), 0.01, &slid);
+  ASSERT_TRUE(r.ok) << r.problem;
+  // Measured 0.84 mm, 0.042 deg (of a 14 mm, 0.57 deg motion; depth alone: degenerate). The
+  // rest is the colour term's own error on a point-sampled checkerboard's hard edges.
+  const Eigen::Isometry3d err = slid.inverse() * r.world_from_camera;
+  EXPECT_LT(err.translation().norm(), 0.0015);
+  EXPECT_LT(Eigen::AngleAxisd(err.rotation()).angle(), 0.002);
+  EXPECT_GT(r.color_inliers, 1000);
+}
+
 TEST(Trajectory, RmsErrorIsRelativeToTheFirstPose) {
   std::vector<Eigen::Isometry3d> truth(3, Eigen::Isometry3d::Identity()), est(3, Eigen::Isometry3d::Identity());
   for (int k = 0; k < 3; ++k) {

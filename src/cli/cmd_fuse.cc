@@ -26,9 +26,11 @@ std::string PosesPathFor(const std::string& mesh) {
 void PrintFrame(const fusion::FrameReport& r) {
   char buf[512];
   if (r.tracking)
-    std::snprintf(buf, sizeof buf, "[fuse] frame %d/%d %s: tracked, %d of %d pixels matched, residual %.2f mm, %zu blocks, %.2f s",
+    std::snprintf(buf, sizeof buf, "[fuse] frame %d/%d %s: tracked, %d of %d pixels matched, residual %.2f mm, %d colour pixels, "
+                  "conditioning %.2g, %zu blocks, %.2f s",
                   r.index + 1, r.count, r.frame->name.c_str(), r.tracking->inliers, r.tracking->valid,
-                  r.tracking->rms_residual * 1000, r.blocks, r.seconds);
+                  r.tracking->rms_residual * 1000, r.tracking->color_inliers, r.tracking->conditioning, r.blocks,
+                  r.seconds);
   else
     std::snprintf(buf, sizeof buf, "[fuse] frame %d/%d %s: integrated, %zu blocks, %.2f s", r.index + 1, r.count,
                   r.frame->name.c_str(), r.blocks, r.seconds);
@@ -49,8 +51,9 @@ int RunFuse(int argc, char** argv) {
       "+ NAME.intrinsics.json, fused in name order. Colour is registered to the depth through the\n"
       "intrinsics' \"color\" block when given.\n"
       "Without --poses every frame is tracked against the model (frame-to-model point-to-plane ICP, 3\n"
-      "levels); a frame that cannot be tracked (too few correspondences, too large a jump) stops the run\n"
-      "with its name. The poses used are written beside the mesh (OUT.poses.txt, TUM format). With a\n"
+      "levels, with a colour term against the previous frame as Open3D's hybrid RGB-D odometry: flat\n"
+      "boards leave ICP alone blind along the board); a frame that cannot be tracked (too few\n"
+      "correspondences, a degenerate system, too large a jump) stops the run with its name. The poses used are written beside the mesh (OUT.poses.txt, TUM format). With a\n"
       "groundtruth.txt in a TUM folder the tracked trajectory's error is printed.\n"
       "Exit: 0 done, 1 error (one line naming the file or frame), 2 usage.",
       "ironkit fuse"};
@@ -77,6 +80,10 @@ int RunFuse(int argc, char** argv) {
   app.add_option("--max-weight", options.tsdf.max_weight, "maximum voxel weight (KinFu's 128)")
       ->capture_default_str()
       ->check(FiniteRange(1, 1e6));
+  app.add_option("--color-weight", options.tracking.color_weight,
+                 "tracking: weight of the colour term (Open3D's 1 - 0.968); 0 = depth only, as KinectFusion")
+      ->capture_default_str()
+      ->check(FiniteRange(0, 0.999));
   app.add_option("--min-depth", options.tsdf.min_depth, "ignore readings nearer than this (m)")
       ->capture_default_str()
       ->check(FiniteRange(0.01, 100));

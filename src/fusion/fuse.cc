@@ -33,6 +33,8 @@ FuseResult FuseSequence(const RgbdSequence& seq, const std::optional<std::vector
   FuseResult res;
   const int n = static_cast<int>(seq.frames.size());
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  DepthImage key_image;  // the colour term's reference (tracking.h)
+  ColorReference key;
   for (int k = 0; k < n; ++k) {
     const SequenceFrame& f = seq.frames[k];
     Timer frame_timer, t;
@@ -44,7 +46,7 @@ FuseResult FuseSequence(const RgbdSequence& seq, const std::optional<std::vector
       pose = (*given)[k];
     } else if (k > 0) {
       t.Reset();
-      tracked = TrackFrame(volume, image, camera, pose, options.tracking);
+      tracked = TrackFrame(volume, image, camera, pose, options.tracking, key);
       res.track_seconds += t.Seconds();
       if (!tracked.ok) throw Error("frame " + f.name + " (" + f.depth + "): tracking lost: " + tracked.problem);
       pose = tracked.world_from_camera;
@@ -57,6 +59,11 @@ FuseResult FuseSequence(const RgbdSequence& seq, const std::optional<std::vector
     }
     res.integrate_seconds += t.Seconds();
     res.poses.push_back({f.timestamp, pose});
+    if (!given && NeedsNewKeyFrame(key, pose, options.tracking)) {
+      key_image = image;
+      key.image = &key_image;
+      key.world_from_camera = pose;
+    }
     if (progress) {
       FrameReport r;
       r.index = k;

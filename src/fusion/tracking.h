@@ -28,6 +28,22 @@ struct TrackingOptions {
   int min_inliers = 500;
   double max_translation = 0.10;      // m between consecutive frames
   double max_rotation_deg = 20.0;     // between consecutive frames
+  // Colour term (deviation from KinectFusion, which tracks on depth alone): a board, a floor
+  // and a garment lying flat are near-parallel planes, which leave the translation along them
+  // and the turn about their normal to the few millimetres of relief (measured on synth
+  // --sequence paper10_00: 20 mm error per frame, 338 mm RMS over 60 frames). As Open3D's
+  // hybrid RGB-D odometry (Steinbruecker et al. 2011; Open3D's lambda_hybrid 0.968), the
+  // point-to-plane residuals (m) are weighted by lambda and the intensity differences (0..1)
+  // against the previous frame, warped by the depth, by 1 - lambda. 0 = depth only (KinFu).
+  double color_weight = 1.0 - 0.968;
+  double color_max_depth_difference = 0.03;  // m, Open3D's max_depth_diff: occlusion check
+  // The colour reference is replaced when the camera moved farther than this from it.
+  double key_frame_translation = 0.05;  // m
+  double key_frame_rotation_deg = 5.0;
+  // Degeneracy check (ironkit's): the weakest direction of the 6x6 normal matrix, with rotation
+  // scaled by the mean depth so that both are motion in metres at the scene, relative to the
+  // strongest. Below this the frame is lost ("degenerate"), rather than drifting silently.
+  double min_conditioning = 1e-4;
   void Check() const;
 };
 
@@ -36,12 +52,29 @@ struct TrackingResult {
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
   int inliers = 0, valid = 0;  // finest level
   double rms_residual = 0;     // m, point-to-plane, finest level
+  double conditioning = 0;     // weakest / strongest eigenvalue (see min_conditioning)
+  int color_inliers = 0;       // finest level
   std::string problem;         // why tracking was lost (empty when ok)
 };
 
+// The colour term's reference: an earlier frame and the pose it was tracked at (a key frame,
+// kept while the camera stays near it, so that the colour term's small per-alignment error
+// does not add up frame after frame).
+struct ColorReference {
+  const DepthImage* image = nullptr;  // null: no colour term
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+};
+
 // Aligns `frame` (depth in m) to the model raycast from `previous` (world_from_camera of the
-// last frame) and returns the new pose. Does not throw on a lost track: see ok / problem.
+// last frame) and returns the new pose. `reference` gives the colour term; it is skipped when
+// either frame has no colour. Does not throw on a lost track: see ok / problem.
 TrackingResult TrackFrame(const TsdfVolume& volume, const DepthImage& frame, const PinholeCamera& camera,
-                          const Eigen::Isometry3d& previous, const TrackingOptions& options);
+                          const Eigen::Isometry3d& previous, const TrackingOptions& options,
+                          const ColorReference& reference = {});
+
+// Whether `reference` should be replaced by the frame just tracked at `current` (it moved
+// more than options.key_frame_* from it).
+bool NeedsNewKeyFrame(const ColorReference& reference, const Eigen::Isometry3d& current,
+                      const TrackingOptions& options);
 
 }  // namespace ironkit::fusion
