@@ -75,14 +75,14 @@ TEST_F(FuseSequence, WithTruePosesTheMeshLiesOnTheTrueSurface) {
   EXPECT_LE(e.rms, 0.0015);
 }
 
-// ICP tracking (no poses): depth-only ICP drifted to 338 mm RMS over these 60 frames (measured
-// at 7baf0fe) without the lost-track check firing: the board, the garment and the floor are
-// near-parallel planes, blind to a slide along them. With the colour term (tracking.h) it
-// measured 7.7 mm; the targets (<= 5 mm trajectory, <= 3 mm mesh) are not met yet, so
-// this bounds what tracking does today (a regression test), not the target.
-TEST_F(FuseSequence, TrackedTrajectoryAndMeshStayNearTheTruth) {
+// ICP tracking (no poses), in the paper's volume (kinfu_largeScale --volume_size 1.5: depth to
+// 1.5 m). Depth-only ICP drifted to 338 mm RMS over these 60 frames (measured at 7baf0fe)
+// without the lost-track check firing: board, garment and floor are near-parallel planes, blind
+// to a slide along them. With the colour term (tracking.h): 2.81 mm (7.1 mm with the noisy floor
+// out to 3 m in the volume). The targets: trajectory <= 5 mm, mesh <= 3 mm.
+TEST_F(FuseSequence, TrackedTrajectoryAndMeshAreAccurate) {
   const std::string out = (kDir / "tracked.ply").string();
-  const auto r = RunIronkit("fuse " + (kDir / "seq").string() + " -o " + out + " --voxel 0.004");
+  const auto r = RunIronkit("fuse " + (kDir / "seq").string() + " -o " + out + " --voxel 0.004 --max-depth 1.5");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const fusion::RgbdSequence seq = fusion::ReadSequence((kDir / "seq").string(), fusion::SequenceOptions());
   const auto truth = fusion::PosesForFrames(seq, fusion::ReadTumPoses(seq.groundtruth), seq.groundtruth, 0.02);
@@ -92,9 +92,9 @@ TEST_F(FuseSequence, TrackedTrajectoryAndMeshStayNearTheTruth) {
   const SurfaceError e = GradeMesh(ReadScan(out), truth[0] * tracked[0].inverse());
   std::printf("tracked: trajectory RMS %.2f mm; mesh RMS %.3f mm over %zu board/garment vertices\n", rms * 1000,
               e.rms * 1000, e.graded);
-  EXPECT_LE(rms, 0.012);
-  EXPECT_GT(e.graded, 20000u);
-  EXPECT_LE(e.rms, 0.004);
+  EXPECT_LE(rms, 0.005);
+  EXPECT_GT(e.graded, 10000u);
+  EXPECT_LE(e.rms, 0.003);
 }
 
 }  // namespace
