@@ -76,10 +76,10 @@ TEST_F(FuseSequence, WithTruePosesTheMeshLiesOnTheTrueSurface) {
 }
 
 // ICP tracking (no poses), in the paper's volume (kinfu_largeScale --volume_size 1.5: depth to
-// 1.5 m). Depth-only ICP drifted to 338 mm RMS over these 60 frames (measured at 7baf0fe)
-// without the lost-track check firing: board, garment and floor are near-parallel planes, blind
-// to a slide along them. With the colour term (tracking.h): 2.81 mm (7.1 mm with the noisy floor
-// out to 3 m in the volume). The targets: trajectory <= 5 mm, mesh <= 3 mm.
+// 1.5 m). Unweighted depth-only ICP drifted to 338 mm RMS over these 60 frames with depth to 3 m
+// (measured at 7baf0fe) without the lost-track check firing: the far floor's noisy readings
+// outweighed the board. Noise-weighted (tracking.h): 0.82 mm here, 1.74 mm with depth to 3 m.
+// The targets: trajectory <= 5 mm, mesh <= 3 mm.
 TEST_F(FuseSequence, TrackedTrajectoryAndMeshAreAccurate) {
   const std::string out = (kDir / "tracked.ply").string();
   const auto r = RunIronkit("fuse " + (kDir / "seq").string() + " -o " + out + " --voxel 0.004 --max-depth 1.5");

@@ -180,7 +180,8 @@ TEST(Tracking, ReportsALostTrack) {
 // A floor (no spheres; a checkerboard of `checker` m squares when > 0) seen from above, then
 // from `slid`: the camera moved by `move` (world) and turned by `turn` rad about the vertical;
 // tracked with the first frame as the colour reference.
-TrackingResult TrackAlongTheFloor(double checker, const Eigen::Vector3d& move, double turn, Eigen::Isometry3d* slid) {
+TrackingResult TrackAlongTheFloor(double checker, const Eigen::Vector3d& move, double turn, Eigen::Isometry3d* slid,
+                                  double color_weight = 0.0) {
   AnalyticScene scene;
   scene.spheres.clear();
   scene.checker = checker;
@@ -192,11 +193,13 @@ TrackingResult TrackAlongTheFloor(double checker, const Eigen::Vector3d& move, d
   *slid = first;
   slid->translation() += move;
   slid->linear() = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * first.linear();
-  return TrackFrame(volume, scene.Render(K, *slid), K, first, TrackingOptions(), ColorReference{&first_image, first});
+  TrackingOptions o;
+  o.color_weight = color_weight;
+  return TrackFrame(volume, scene.Render(K, *slid), K, first, o, ColorReference{&first_image, first});
 }
 
-// A floor of one colour: moving along it changes neither the depth nor the image. Depth-only
-// ICP took such a frame as tracked (the old code's step along the null directions: metres).
+// A floor of one colour: moving along it changes neither the depth nor the image. The old code
+// stepped metres along the null directions and reported "too few correspondences", not why.
 TEST(Tracking, NamesADegenerateSceneAsLost) {
   Eigen::Isometry3d slid;
   const TrackingResult r = TrackAlongTheFloor(0.0, Eigen::Vector3d(0.02, 0.01, 0.0), 0.0, &slid);
@@ -206,10 +209,11 @@ TEST(Tracking, NamesADegenerateSceneAsLost) {
   EXPECT_LT(r.conditioning, TrackingOptions().min_conditioning);
 }
 
-// The same floor with a checkerboard on it: the colour term sees the slide that depth cannot.
+// The same floor with a checkerboard on it: the colour term (Open3D's weight) sees the slide
+// that depth cannot.
 TEST(Tracking, ColourTermTracksAlongATexturedPlane) {
   Eigen::Isometry3d slid;
-  const TrackingResult r = TrackAlongTheFloor(0.05, Eigen::Vector3d(0.012, 0.008, 0.0), 0.01, &slid);
+  const TrackingResult r = TrackAlongTheFloor(0.05, Eigen::Vector3d(0.012, 0.008, 0.0), 0.01, &slid, 1.0 - 0.968);
   ASSERT_TRUE(r.ok) << r.problem;
   // Measured 0.84 mm, 0.042 deg (of a 14 mm, 0.57 deg motion; depth alone: degenerate). The
   // rest is the colour term's own error on a point-sampled checkerboard's hard edges.

@@ -51,9 +51,9 @@ int RunFuse(int argc, char** argv) {
       "+ NAME.intrinsics.json, fused in name order. Colour is registered to the depth through the\n"
       "intrinsics' \"color\" block when given.\n"
       "Without --poses every frame is tracked against the model (frame-to-model point-to-plane ICP, 3\n"
-      "levels, with a colour term against the previous frame as Open3D's hybrid RGB-D odometry: flat\n"
-      "boards leave ICP alone blind along the board); a frame that cannot be tracked (too few\n"
-      "correspondences, a degenerate system, too large a jump) stops the run with its name. The poses used are written beside the mesh (OUT.poses.txt, TUM format). With a\n"
+      "levels, residuals weighted by the Kinect's depth noise; --color-weight adds a colour term); a\n"
+      "frame that cannot be tracked (too few correspondences, a degenerate system, too large a jump)\n"
+      "stops the run with its name. The poses used are written beside the mesh (OUT.poses.txt, TUM format). With a\n"
       "groundtruth.txt in a TUM folder the tracked trajectory's error is printed.\n"
       "Exit: 0 done, 1 error (one line naming the file or frame), 2 usage.",
       "ironkit fuse"};
@@ -81,7 +81,7 @@ int RunFuse(int argc, char** argv) {
       ->capture_default_str()
       ->check(FiniteRange(1, 1e6));
   app.add_option("--color-weight", options.tracking.color_weight,
-                 "tracking: weight of the colour term (Open3D's 1 - 0.968); 0 = depth only, as KinectFusion")
+                 "tracking: weight of the colour term (Open3D's hybrid odometry uses 0.032); 0 = depth only, as KinectFusion")
       ->capture_default_str()
       ->check(FiniteRange(0, 0.999));
   app.add_option("--min-depth", options.tsdf.min_depth, "ignore readings nearer than this (m)")

@@ -147,8 +147,13 @@ Normal6 Accumulate(const Level& L, const Eigen::Isometry3d& T, const Eigen::Isom
       Eigen::Matrix<double, 6, 1> J;
       J.head<3>() = p.cross(n).cast<double>();
       J.tail<3>() = n.cast<double>();
-      acc.A.selfadjointView<Eigen::Upper>().rankUpdate(J);
-      acc.b += J * r;
+      double w = 1.0;
+      if (o.noise_weighting) {
+        const double dz = pc.z() - o.noise_z0, sigma = o.noise_a + o.noise_b * dz * dz;
+        w = (o.noise_a / sigma) * (o.noise_a / sigma);
+      }
+      acc.A.selfadjointView<Eigen::Upper>().rankUpdate(J, w);
+      acc.b += w * J * r;
       acc.sq += r * r;
       ++acc.inliers;
     }
@@ -264,6 +269,7 @@ void TrackingOptions::Check() const {
   IRONKIT_CHECK_OPTION(max_translation > 0, "TrackingOptions.max_translation", max_translation, "> 0 m");
   IRONKIT_CHECK_OPTION(max_rotation_deg > 0 && max_rotation_deg <= 180, "TrackingOptions.max_rotation_deg",
                        max_rotation_deg, "in (0, 180]");
+  IRONKIT_CHECK_OPTION(noise_a > 0 && noise_b >= 0, "TrackingOptions.noise_a", noise_a, "> 0 m (noise_b >= 0)");
   IRONKIT_CHECK_OPTION(color_weight >= 0 && color_weight < 1, "TrackingOptions.color_weight", color_weight, "in [0, 1)");
   IRONKIT_CHECK_OPTION(color_max_depth_difference > 0, "TrackingOptions.color_max_depth_difference",
                        color_max_depth_difference, "> 0 m");

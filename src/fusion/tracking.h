@@ -28,14 +28,20 @@ struct TrackingOptions {
   int min_inliers = 500;
   double max_translation = 0.10;      // m between consecutive frames
   double max_rotation_deg = 20.0;     // between consecutive frames
-  // Colour term (deviation from KinectFusion, which tracks on depth alone): a board, a floor
-  // and a garment lying flat are near-parallel planes, which leave the translation along them
-  // and the turn about their normal to the few millimetres of relief (measured on synth
-  // --sequence paper10_00: 20 mm error per frame, 338 mm RMS over 60 frames). As Open3D's
-  // hybrid RGB-D odometry (Steinbruecker et al. 2011; Open3D's lambda_hybrid 0.968), the
-  // point-to-plane residuals (m) are weighted by lambda and the intensity differences (0..1)
-  // against the previous frame, warped by the depth, by 1 - lambda. 0 = depth only (KinFu).
-  double color_weight = 1.0 - 0.968;
+  // Noise weighting (deviation from KinectFusion, which weighs every pixel alike): each
+  // point-to-plane residual is weighted by (noise_a / sigma(z))^2, sigma the Kinect's axial noise
+  // of Nguyen et al. 2012 (sigma = noise_a + noise_b (z - noise_z0)^2, m). Why: on synth
+  // --sequence paper10_00 with depth to 3 m the far floor's readings (sigma 6-15 mm) pulled
+  // depth-only ICP to 338 mm RMS over 60 frames; weighted, 1.74 mm.
+  bool noise_weighting = true;
+  double noise_a = 0.0012, noise_b = 0.0019, noise_z0 = 0.4;  // m, Nguyen et al.'s fit
+  // Colour term, off by default: Open3D's hybrid RGB-D odometry (Steinbruecker et al. 2011,
+  // Open3D's lambda_hybrid 0.968 = weight 0.032): point-to-plane residuals (m) weighted by
+  // 1 - color_weight, intensity differences (0..1) against a key frame by color_weight. It sees a
+  // slide along a textured plane that depth cannot (test), but on the simulated sequence it
+  // cost accuracy (2.8 mm RMS against 0.8 mm depth-only unweighted, in a 1.5 m volume): its own error of
+  // about 1 mm per alignment on point-sampled colour edges. 0 = depth only, as KinectFusion.
+  double color_weight = 0.0;
   double color_max_depth_difference = 0.03;  // m, Open3D's max_depth_diff: occlusion check
   // The colour reference is replaced when the camera moved farther than this from it.
   double key_frame_translation = 0.05;  // m
