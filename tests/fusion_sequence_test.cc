@@ -75,14 +75,14 @@ TEST_F(FuseSequence, WithTruePosesTheMeshLiesOnTheTrueSurface) {
   EXPECT_LE(e.rms, 0.0015);
 }
 
-// ICP tracking (no poses), in the paper's volume (kinfu_largeScale --volume_size 1.5: depth to
-// 1.5 m). Unweighted depth-only ICP drifted to 338 mm RMS over these 60 frames with depth to 3 m
-// (measured at 7baf0fe) without the lost-track check firing: the far floor's noisy readings
-// outweighed the board. Noise-weighted (tracking.h): 0.82 mm here, 1.74 mm with depth to 3 m.
-// The targets: trajectory <= 5 mm, mesh <= 3 mm.
+// ICP tracking (no poses) with depth to 3 m (the default; the floor far away in view).
+// Unweighted depth-only ICP drifted to 338 mm RMS over these 60 frames (measured at 7baf0fe)
+// without the lost-track check firing: the far floor's noisy readings outweighed the board (in
+// a 1.5 m volume unweighted ICP stays within 0.83 mm, so that case would not tell the fix).
+// Noise-weighted (tracking.h): 1.74 mm, mesh 0.436 mm. The targets: trajectory <= 5 mm, mesh <= 3 mm.
 TEST_F(FuseSequence, TrackedTrajectoryAndMeshAreAccurate) {
   const std::string out = (kDir / "tracked.ply").string();
-  const auto r = RunIronkit("fuse " + (kDir / "seq").string() + " -o " + out + " --voxel 0.004 --max-depth 1.5");
+  const auto r = RunIronkit("fuse " + (kDir / "seq").string() + " -o " + out + " --voxel 0.004");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const fusion::RgbdSequence seq = fusion::ReadSequence((kDir / "seq").string(), fusion::SequenceOptions());
   const auto truth = fusion::PosesForFrames(seq, fusion::ReadTumPoses(seq.groundtruth), seq.groundtruth, 0.02);
