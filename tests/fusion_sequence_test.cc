@@ -8,6 +8,7 @@
 
 #include "cli_run.h"
 #include "fusion/fuse.h"
+#include "fusion/sequence.h"
 #include "fusion/truth.h"
 #include "io/scan_io.h"
 
@@ -74,10 +75,27 @@ TEST_F(FuseSequence, WithTruePosesTheMeshLiesOnTheTrueSurface) {
   EXPECT_LE(e.rms, 0.0015);
 }
 
-// Not here yet (issue 26 stays open): with ICP tracking instead of the true poses the
-// trajectory drifts (338 mm RMS over these 60 frames, measured at 7baf0fe) without the lost-track
-// check firing; a test of the issue's bounds (<= 5 mm trajectory, <= 3 mm mesh) belongs here once
-// tracking meets them. Tracking on a scene with enough geometry is tested in fusion_tsdf_test.
+// ICP tracking (no poses) with depth to 3 m (the default; the floor far away in view).
+// Unweighted depth-only ICP drifted to 338 mm RMS over these 60 frames (measured at 7baf0fe)
+// without the lost-track check firing: the far floor's noisy readings outweighed the board (in
+// a 1.5 m volume unweighted ICP stays within 0.83 mm, so that case would not tell the fix).
+// Noise-weighted (tracking.h): 1.74 mm, mesh 0.436 mm. The issue's targets: trajectory <= 5 mm, mesh <= 3 mm.
+TEST_F(FuseSequence, TrackedTrajectoryAndMeshAreAccurate) {
+  const std::string out = (kDir / "tracked.ply").string();
+  const auto r = RunIronkit("fuse " + (kDir / "seq").string() + " -o " + out + " --voxel 0.004");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fusion::RgbdSequence seq = fusion::ReadSequence((kDir / "seq").string(), fusion::SequenceOptions());
+  const auto truth = fusion::PosesForFrames(seq, fusion::ReadTumPoses(seq.groundtruth), seq.groundtruth, 0.02);
+  const auto tracked = fusion::PosesForFrames(seq, fusion::ReadTumPoses((kDir / "tracked.poses.txt").string()),
+                                              "tracked.poses.txt", 0.02);
+  const double rms = fusion::TrajectoryRmsError(truth, tracked);
+  const SurfaceError e = GradeMesh(ReadScan(out), truth[0] * tracked[0].inverse());
+  std::printf("tracked: trajectory RMS %.2f mm; mesh RMS %.3f mm over %zu board/garment vertices\n", rms * 1000,
+              e.rms * 1000, e.graded);
+  EXPECT_LE(rms, 0.005);
+  EXPECT_GT(e.graded, 10000u);
+  EXPECT_LE(e.rms, 0.003);
+}
 
 }  // namespace
 }  // namespace ironkit
