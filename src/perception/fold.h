@@ -41,7 +41,11 @@ struct FoldOptions {
   // rounded edge of a folded-over layer (a blanket's fold, a leg on the other) bulges a little
   // above the top layer, but its sides are the table and the layer, a step of the cloth's
   // thickness; a crease stands above two sides of about the same height. 0 = no side test.
-  double max_side_step_ratio = 1.0;
+  // 0.7, measured: on the real development frames (datasets/real-dev) a lower ratio removes
+  // more layer edges (mean false area a frame 204 cm² at 1.0, 192 at 0.7, 157 at 0.3; flat
+  // trousers 142, 140, 100), but below 0.7 the tuning split (datasets/tune) picks a WiLD band
+  // that fails paper10's floors (0.4, 0.3: WiLD tuned 0.54 -> 0.37; 0.5: one RSD scan floor).
+  double max_side_step_ratio = 0.7;
   double min_crest_length = 0.03;  // m: a crease is elongated (label rule: about 3 cm or longer)
   // A crest piece with more than max_outline_fraction of its pixels within outline_reach of
   // the garment's outline is a hem, a rolled edge or the turn of a folded-over layer, not a
