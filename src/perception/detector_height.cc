@@ -168,7 +168,7 @@ DetectorInfo HeightDetector() {
       std::snprintf(buf, sizeof(buf),
                     "relief above the locally flat cloth (opening of the top-view height map, base %g m), "
                     "seeded by fold crests (>= max(%g mm, %g x noise) above both sides at %g cm, peaked, "
-                    ">= %g cm long), each crest's extent >= %g x its relief within %g cm",
+                    ">= %g cm long), per crest: extent >= %g x peak (its local crest relief) within %g cm",
                     o.height.base_diameter, 1000.0 * o.fold.min_prominence, o.fold.noise_factor,
                     100.0 * o.fold.far_distance, 100.0 * o.fold.min_crest_length, o.height.extent_fraction,
                     100.0 * o.height.extent_reach);
