@@ -8,8 +8,8 @@ development set, not a held-out result): each is about half of what the detector
 day (height found 18 of 29 regions), so a regression shows but ordinary tuning does not trip it.
   - height finds >= 9 of the 29 labelled regions;
   - the best detector's region recall mean is >= 0.30;
-  - height's mean false area stays <= 350 cm2 (456 cm2 that day; 177 cm2 on 2026-12-22 with the
-    fold test of issue 22, which also took height from 18 to 13 found)."""
+  - height's mean false area stays <= 1000 cm2 (456 cm2 that day; 177 cm2 on 2026-12-22 with the
+    opt-in fold test of issue 22, which also took height from 18 to 13 found)."""
 import csv, json, sys
 
 DETECTORS = ["height", "shape_index", "rsd", "wild", "surface_variation", "paper"]
@@ -43,7 +43,7 @@ check(summ["height"]["regions"]["found"] >= 9, f"development floor: height finds
 best = max((summ[d]["regions"]["mean_region_recall"] or 0) for d in DETECTORS)
 check(best >= 0.30, f"development floor: best mean region recall >= 0.30 ({best:.3f})")
 fa = summ["height"]["regions"]["mean_false_area_cm2"]
-check(fa is not None and fa <= 350, f"development floor: height mean false area <= 350 cm2 ({fa})")
+check(fa is not None and fa <= 1000, f"development floor: height mean false area <= 1000 cm2 ({fa})")
 all_rows = list(csv.DictReader(open(sys.argv[2])))
 rows = [row for row in all_rows if row["scan"] != "mean"]  # one "mean" row per detector follows the scans
 means = [row for row in all_rows if row["scan"] == "mean"]

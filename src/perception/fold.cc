@@ -117,10 +117,11 @@ double FoldNoise(const cv::Mat& prominence, const cv::Mat& mask) {
 }
 
 FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::Mat& inner_mask,
-                          double pixel_size, const FoldOptions& options) {
+                          double pixel_size, const FoldOptions& options, double other_noise) {
   FoldCrests out;
   // The noise from every direction: skipping lopsided ones would bias noise upwards.
   out.noise = FoldNoise(FoldProminence(height, mask, pixel_size, options.far_distance, options), inner_mask);
+  if (other_noise > 0) out.noise = std::min(out.noise, other_noise);
   out.prominence = FoldProminence(height, mask, pixel_size, options.far_distance, options, options.max_side_step_ratio);
   const cv::Mat near = FoldProminence(height, mask, pixel_size, options.near_distance, options);
   out.threshold = std::max(options.min_prominence, options.noise_factor * out.noise);
@@ -138,13 +139,17 @@ FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::
   cv::distanceTransform(padded, outline_distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   const float reach_px = static_cast<float>(options.outline_reach / pixel_size);
   // Elongation: the longer side of each crest piece's minimum-area rectangle.
-  cv::Mat labels;
-  const int n = cv::connectedComponents(candidate, labels, 8, CV_32S);
+  // Pieces are grouped across one-pixel gaps (a 3x3 dilation): a single depth frame's sparse
+  // top view leaves holes along a crease (measured: the simulated walkthrough frames' crests
+  // all broke into pieces under 3 cm).
+  cv::Mat grouped, labels;
+  cv::dilate(candidate, grouped, cv::Mat());
+  const int n = cv::connectedComponents(grouped, labels, 8, CV_32S);
   std::vector<std::vector<cv::Point2f>> pieces(n);
   std::vector<int> near_outline(n, 0);
   for (int y = 0; y < labels.rows; ++y)
     for (int x = 0; x < labels.cols; ++x)
-      if (const int l = labels.at<int>(y, x)) {
+      if (const int l = candidate.at<std::uint8_t>(y, x) ? labels.at<int>(y, x) : 0) {
         pieces[l].emplace_back(x, y);
         if (outline_distance.at<float>(y + 1, x + 1) <= reach_px) ++near_outline[l];
       }
@@ -159,7 +164,7 @@ FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::
   out.crests = cv::Mat::zeros(height.size(), CV_8U);
   for (int y = 0; y < labels.rows; ++y)
     for (int x = 0; x < labels.cols; ++x)
-      if (keep[labels.at<int>(y, x)]) out.crests.at<std::uint8_t>(y, x) = 255;
+      if (candidate.at<std::uint8_t>(y, x) && keep[labels.at<int>(y, x)]) out.crests.at<std::uint8_t>(y, x) = 255;
   return out;
 }
 

@@ -77,8 +77,13 @@ cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_
 double FoldNoise(const cv::Mat& prominence, const cv::Mat& mask);
 
 // Crest pixels of the folds of a height map (garment mask: mask), inside inner_mask.
+// other_noise (m, > 0): a second robust noise estimate of the same flat cloth (the relief's,
+// ReliefNoise); the smaller one sets the threshold. Each overestimates in its own case: the
+// relief's spread grows with the area creases cover (a crumpled real polo: 5.2 mm vs 2.35),
+// the prominence's with per-pixel spikes of a sparse single-frame top view (simulated Kinect
+// frames: 3-4 mm vs <= 1 mm, every 8-18 mm wrinkle lost).
 FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::Mat& inner_mask,
-                          double pixel_size, const FoldOptions& options);
+                          double pixel_size, const FoldOptions& options, double other_noise = 0.0);
 
 // Keeps the blobs of region (CV_8U 0/255, in place) that contain at least one crest pixel;
 // returns the blobs kept. The shared "is it a fold" decision of every detector.

@@ -306,7 +306,8 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   // The fold test (perception/fold.h): the height detector's seeds and the shared fold gate.
   FoldCrests folds;
   if ((detector.region && options.height.fold_seeds) || options.region.fold_gate) {
-    folds = FindFoldCrests(projection.height, projection.mask, region.inner_mask, grid.pixel_size, options.fold);
+    folds = FindFoldCrests(projection.height, projection.mask, region.inner_mask, grid.pixel_size, options.fold,
+                           result.relief_noise);
     result.fold_noise = folds.noise;
     result.fold_threshold = folds.threshold;
     result.fold_crests = folds.crests;
