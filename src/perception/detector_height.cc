@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/check.h"
+#include "perception/robust_stats.h"
 #include "perception/detectors.h"
 #include "perception/perception_options.h"
 
@@ -75,20 +76,11 @@ cv::Mat ReliefImage(const cv::Mat& height_in, const cv::Mat& mask, double pixel_
 }
 
 double ReliefNoise(const cv::Mat& relief, const cv::Mat& mask) {
-  std::vector<float> v;
-  for (int y = 0; y < relief.rows; ++y)
-    for (int x = 0; x < relief.cols; ++x) {
-      const float r = relief.at<float>(y, x);
-      if (mask.at<std::uint8_t>(y, x) && std::isfinite(r)) v.push_back(r);
-    }
+  std::vector<float> v = FiniteValuesInMask(relief, mask);
   if (v.size() < 50) return 0.0;
-  const auto median = [](std::vector<float>& a) {
-    std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
-    return a[a.size() / 2];
-  };
-  const float m = median(v);
+  const float m = MedianInPlace(v);
   for (float& r : v) r = std::abs(r - m);
-  return 1.4826 * median(v);
+  return 1.4826 * MedianInPlace(v);
 }
 
 cv::Mat HysteresisRegion(const cv::Mat& relief, const cv::Mat& inner_mask, const HeightDetectorOptions& options) {

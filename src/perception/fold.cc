@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/check.h"
+#include "perception/robust_stats.h"
 
 namespace ironkit {
 
@@ -98,22 +99,15 @@ cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_
 }
 
 double FoldNoise(const cv::Mat& prominence, const cv::Mat& mask) {
-  std::vector<float> v;
-  for (int y = 0; y < prominence.rows; ++y)
-    for (int x = 0; x < prominence.cols; ++x) {
-      const float p = prominence.at<float>(y, x);
-      if (mask.at<std::uint8_t>(y, x) && std::isfinite(p)) v.push_back(p);
-    }
+  std::vector<float> v = FiniteValuesInMask(prominence, mask);
   if (v.size() < 50) return 0.0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  const float median = v[v.size() / 2];
+  const float median = MedianInPlace(v);
   // Below the median only: crests (a minority, but on a crumpled shirt a large one) sit above.
   std::vector<float> below;
   for (float p : v)
     if (p <= median) below.push_back(median - p);
   if (below.empty()) return 0.0;
-  std::nth_element(below.begin(), below.begin() + below.size() / 2, below.end());
-  return 1.4826 * below[below.size() / 2];
+  return 1.4826 * MedianInPlace(below);
 }
 
 FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::Mat& inner_mask,
