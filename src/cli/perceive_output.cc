@@ -65,6 +65,10 @@ void WritePerceptionOutputs(const std::string& outdir, const Scan& scan, const P
   write_image("inner_mask.png", r.inner_mask);
   write_image("wrinkles.png", r.wrinkle_region);
   write_image("skeleton.png", r.skeleton);
+  // Written when they were computed (height detector, relief gate, fold test): the evidence
+  // behind a detection, for looking at a failure without a debugger.
+  write_image("relief.tif", r.relief_image);
+  write_image("fold_crests.png", r.fold_crests);
   std::ofstream csv(path("path.csv"));
   if (!csv) throw FileError(path("path.csv"), "cannot open for writing");
   csv << "index,col,row,board_x,board_y,board_z,scan_x,scan_y,scan_z";

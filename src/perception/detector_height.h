@@ -37,9 +37,9 @@ struct HeightDetectorOptions {
   // middle of the plateau is kept).
   double seed_height = 0.005;
   double extent_fraction = 0.4;  // of each blob's peak relief; tuned on datasets/tune (0.2-0.5 swept)
-  // Seeds from the fold test (true, issue 22) or from the relief alone (false, issue 7; the
-  // default for now, see RegionOptions::fold_gate).
-  bool fold_seeds = false;
+  // Seeds from the fold test (true, issue 22, the default) or from the relief alone (false,
+  // issue 7; see RegionOptions::fold_gate for the figures).
+  bool fold_seeds = true;
   // m: how far from its crest a fold's extent reaches (half the widest fold, 6 cm); a false
   // extent cannot creep over the garment through low relief.
   double extent_reach = 0.03;

@@ -75,12 +75,12 @@ struct RegionOptions {
   // Not in the paper (issue 22): a blob is kept only if it holds a fold crest
   // (perception/fold.h: the cloth rises and falls again on both sides, peaked, elongated), so
   // layer edges, pockets, waistbands, hems and sensor ripple are not wrinkles for any detector.
-  // false = every blob that passed the other gates (the paper), the default for now: on the
-  // simulated single depth frames of the walkthrough (write_frames, paper10 scenes) the crests
-  // of 8-18 mm wrinkles break up and frame_00 loses every detection; on (with
-  // height.fold_seeds) it took the real development frames' false area from 456 to 177 cm² a
-  // frame and paper10's height JSI from 0.867 to 0.872 (issue 22 closing note).
-  bool fold_gate = false;
+  // false = every blob that passed the other gates (the paper). On by default since the walkthrough's
+  // simulated single depth frames stopped losing their garment (plane.min_inlier_fraction): on
+  // (with height.fold_seeds) the real development frames' false area went from 456 to 223 cm²
+  // a frame, the garments development seed 5's height JSI from 0.49 to 0.74 and paper10's from
+  // 0.867 to 0.872 (household seed 2026: 0.879 vs 0.878).
+  bool fold_gate = true;
   // Authors: only the largest blob, filled, is kept for the skeleton; the region used for
   // wrinkleness keeps all blobs either way.
   void Check() const;

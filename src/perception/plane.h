@@ -34,8 +34,12 @@ struct PlaneOptions {
   int min_inliers = 500;
   // ... and at least this fraction of the cloud: after the board is extracted, RANSAC keeps
   // finding small "planes" (the board's nose, drooping cloth, legs) that may lie higher than
-  // the board and would win the highest-plane rule.
-  double min_inlier_fraction = 0.05;
+  // the board and would win the highest-plane rule. 0.01, not 0.05: in a single depth frame of
+  // a room (the walkthrough's frames: the board 0.8 m from the sensor, the floor 1.6 m) the
+  // board held under 5 % of the 1 cm voxels, the floor won and the "garment" was 476 scattered
+  // points; the board-shape test below (min_board_area, min_board_width) is what rejects the
+  // specks. paper10's results are identical at 0.01 and 0.05.
+  double min_inlier_fraction = 0.01;
   // An aligned plane whose inlier centroid lies within this distance of a better supported
   // aligned plane is the same surface (a slightly tilted plane through a garment's folds, found after the
   // board was removed, lies a few mm above the board and would win the highest-plane rule);
