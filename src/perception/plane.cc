@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "core/check.h"
+#include "core/log.h"
 #include "perception/board_outline.h"
 #include "perception/pcl_bridge.h"
 #include "perception/up_axis.h"
@@ -189,6 +190,8 @@ Eigen::Vector4d RefinePlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, co
     OutlineOptions outline_options;
     outline_options.cell = std::max(0.01, options.voxel_size);
     const double area = MakeOutline(xy, outline_options).area_m2;
+    log::Debug("[perceive]   plane refit level at " + std::to_string(lo) + " m: " + std::to_string(sums[k]) +
+               " points, region " + std::to_string(area) + " m^2");
     if (area > best_area) best_area = area, best_lo = lo;
   }
   if (best_area < 0) return plane;
@@ -283,6 +286,9 @@ PlaneResult FindBoardPlane(const std::vector<Vec3f>& points, const PlaneOptions&
       outline_options.cell = std::max(0.01, options.voxel_size);
       const Outline outline = MakeOutline(xy, outline_options);
       board_shaped.push_back(outline.area_m2 >= options.min_board_area && outline.short_side >= options.min_board_width);
+      log::Debug("[perceive]   plane candidate " + std::to_string(candidates.size() - 1) + ": d " +
+                 std::to_string(plane[3]) + " m, " + std::to_string(inliers.indices.size()) + " inliers, outline " +
+                 std::to_string(outline.area_m2) + " m^2" + (board_shaped.back() ? "" : " (not board-shaped)"));
     }
     remaining = Without(remaining, inliers);  // look for the next one
   }
