@@ -111,6 +111,12 @@ def main():
     compare_json(args.old, args.new, "results.json", out)
     compare_json(args.old, args.new, "thresholds.json", out)
     for name in ("results.csv", "threshold_sweep.csv"):
+        present = [os.path.exists(os.path.join(d, name)) for d in (args.old, args.new)]
+        if not any(present):
+            continue  # e.g. no threshold sweep in either (eval --no-tune)
+        if not all(present):
+            out.append(f"{name}: only in {'old' if present[0] else 'new'}")
+            continue
         compare_csv(args.old, args.new, name, out)
     figures = (0, 0) if args.no_figures else compare_figures(args.old, args.new, out)
     for line in out:

@@ -31,7 +31,7 @@ TEST(DetectorStages, NormalsOnlyForDetectorsThatUseThem) {
     EXPECT_EQ(HasStage(r, "normals"), d.needs_normals) << d.name;
     EXPECT_EQ(r.garment_normals.empty(), !d.needs_normals) << d.name;
     // A detector with its own region stage has it timed on its own.
-    EXPECT_EQ(HasStage(r, "detector_region"), static_cast<bool>(d.region)) << d.name;
+    EXPECT_EQ(HasStage(r, "detector_region"), d.IsTopView()) << d.name;
     // The stages still add up to the total (nothing timed twice).
     double sum = 0;
     for (const auto& [stage, s] : r.timings_s)

@@ -73,7 +73,7 @@ TEST(ShapeIndex, OptionsAndRegistry) {
   EXPECT_THROW(bad.Check(), Error);
   const DetectorInfo* d = FindDetector("shape_index");
   ASSERT_NE(d, nullptr);
-  EXPECT_TRUE(static_cast<bool>(d->region));
+  EXPECT_TRUE(d->IsTopView());
   // Li et al.'s band is the detector's literature value; the registry holds the band chosen
   // on datasets/tune, with its provenance (issue 12 item 6).
   EXPECT_NEAR(ShapeIndexDetector().lower_threshold, 0.4375, 1e-12);  // SI -0.125

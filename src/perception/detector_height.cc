@@ -172,20 +172,22 @@ DetectorInfo HeightDetector() {
                   o.height.base_diameter, 1000.0 * o.height.seed_height, o.height.extent_fraction);
     return std::string(buf);
   };
-  d.compute = [](const DetectorInput& in) {
-    std::vector<float> z(in.points_board.size());
-    for (std::size_t i = 0; i < z.size(); ++i) z[i] = in.points_board[i].z();
-    return z;
-  };
   d.thresholds_source = "absolute heights; extent_fraction tuned on datasets/tune";
   d.uses_thresholds = false;  // seed height and extent fraction, not a band on an image
   d.needs_normals = false;  // heights only
   d.uses_relief = true;     // its region stage is the relief's hysteresis
-  d.region = [](const DetectorImageInput& in, cv::Mat* shown) {
-    if (shown) *shown = in.relief;
-    if (in.options.height.fold_seeds)
-      return FoldExtentRegion(in.relief, in.inner_mask, in.folds, in.projection.grid.pixel_size, in.options.height);
-    return HysteresisRegion(in.relief, in.inner_mask, in.options.height);
+  d.top_view = [](const TopViewInput& in) {
+    TopViewOutput out;
+    out.shown = in.relief;
+    if (in.options.height.fold_seeds) {
+      out.region = FoldExtentRegion(in.relief, in.inner_mask, in.folds, in.projection.grid.pixel_size, in.options.height);
+    } else {
+      // Issue 7's seeds stand above the scan's noise floor as well as seed_height.
+      HeightDetectorOptions height = in.options.height;
+      height.seed_height = std::max(height.seed_height, in.noise_floor);
+      out.region = HysteresisRegion(in.relief, in.inner_mask, height);
+    }
+    return out;
   };
   return d;
 }

@@ -85,31 +85,18 @@ DetectorInfo ShapeIndexDetector() {
                   100.0 * o.shape_index.sigma, o.shape_index.min_curvedness);
     return std::string(buf);
   };
-  // The per-point value is the board height: projected with the z-buffer it is the height map.
-  d.compute = [](const DetectorInput& in) {
-    std::vector<float> z;
-    z.reserve(in.points_board.size());
-    for (const Vec3f& p : in.points_board) z.push_back(p.z());
-    return z;
-  };
   d.lower_threshold = 0.5 * (-0.125 + 1.0);  // SI >= -0.125
   d.upper_threshold = 0.5 * (0.625 + 1.0);   // SI < 0.625
   d.normalization = RegionOptions::Normalization::kNone;
   d.thresholds_source = "Li et al. 2016 band";
   d.needs_normals = false;  // the height map's Hessian, no normals
-  d.region = [](const DetectorImageInput& in, cv::Mat* shown) {
-    const cv::Mat si = ShapeIndexImage(in.projection.height, in.inner_mask,
-                                       in.projection.grid.pixel_size, in.options.shape_index);
-    cv::Mat region(si.size(), CV_8U, cv::Scalar(0));
-    const double lower = in.options.region.lower_threshold, upper = in.options.region.upper_threshold;
-    for (int r = 0; r < si.rows; ++r)
-      for (int c = 0; c < si.cols; ++c) {
-        const float v = si.at<float>(r, c);
-        if (in.inner_mask.at<std::uint8_t>(r, c) && v > lower && v < upper)
-          region.at<std::uint8_t>(r, c) = 255;
-      }
-    if (shown) *shown = si;
-    return region;
+  // The shape index image goes through the common band stage (its band: lower < SI' < upper).
+  d.top_view = [](const TopViewInput& in) {
+    TopViewOutput out;
+    out.values = ShapeIndexImage(in.projection.height, in.inner_mask, in.projection.grid.pixel_size,
+                                 in.options.shape_index);
+    out.shown = out.values;
+    return out;
   };
   return d;
 }

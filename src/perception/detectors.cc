@@ -35,7 +35,7 @@ std::vector<DetectorInfo> MakeRegistry() {
       return "WiLD (paper eq. 4): mean n_i . n_j over the WiLD radius " + Num(o.wild.radius) +
              " m (normals radius " + Num(o.normals.radius) + " m); min-max normalised";
     };
-    d.compute = [](const DetectorInput& in) {
+    d.per_point = [](const DetectorInput& in) {
       return ComputeWild(in.points_board, in.normals.normals, in.options.wild);
     };
     d.lower_threshold = 0.4;
@@ -56,7 +56,7 @@ std::vector<DetectorInfo> MakeRegistry() {
     // The default rsd run uses ironkit's own exact kernel (rsd_fast.cc), so the speed claim's
     // "ironkit" pair compares ironkit's WiLD with ironkit's RSD.
     d.implementation = "ironkit";
-    d.compute = [](const DetectorInput& in) {
+    d.per_point = [](const DetectorInput& in) {
       return ComputeRsd(in.points_board, in.normals.normals, in.options.rsd).r_min;
     };
     // The band `ironkit eval` chose on datasets/tune (its best mean JSI there is in
@@ -74,7 +74,7 @@ std::vector<DetectorInfo> MakeRegistry() {
       return "surface variation l0/(l0+l1+l2) at the normals radius " + Num(o.normals.radius) +
              " m (PCA curvature), min-max normalised";
     };
-    d.compute = [](const DetectorInput& in) { return in.normals.curvature; };
+    d.per_point = [](const DetectorInput& in) { return in.normals.curvature; };
     d.lower_threshold = 0.10;  // as rsd: chosen on datasets/tune (reports/paper10/thresholds.json)
     d.upper_threshold = 0.85;
     SetTuned(d);

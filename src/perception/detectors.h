@@ -1,6 +1,12 @@
-// The registry of wrinkle detectors. A detector turns the garment (board frame, normals) into
-// one raw value per point; the common image stages (projection, normalisation, thresholds)
-// then make the wrinkle region, unless the detector provides its own region stage.
+// The registry of wrinkle detectors, of two kinds:
+//  - per-point detectors (wild, rsd, surface_variation): one raw value per garment point from
+//    the points and their normals; the common stages project it (z-buffer), normalise it and
+//    keep the band lower < v < upper (paper II-A);
+//  - top-view detectors (height, shape_index): from the top-view height map, either an image
+//    of values the same band stage keeps (shape_index) or the wrinkle region itself (height,
+//    whose rule is metric heights, not a band).
+// Every detector's region then passes the same blob gates (region.h WrinkleRegion /
+// GateBlobs: minimum area, relief, edge band, fold test).
 #pragma once
 
 #include <functional>
@@ -19,15 +25,23 @@ struct DetectorInput {
   const PerceptionOptions& options;
 };
 
-// For detectors with their own region stage (e.g. height-map based).
-struct DetectorImageInput {
-  const std::vector<Vec3f>& points_board;
-  const std::vector<float>& values;  // the detector's per-point values
-  const Projection& projection;      // values, height, mask images on the grid
+// Input of a top-view detector.
+struct TopViewInput {
+  const Projection& projection;  // the height map (projection.height) and mask on the grid
   const cv::Mat& inner_mask;
   const cv::Mat& relief;  // CV_32F m: relief above the flat cloth (perception/detector_height.h)
   const FoldCrests& folds;  // the fold test's crests (perception/fold.h; empty when not run)
+  // m: the scan's noise floor for a wrinkle's height, region.noise_factor x the relief's
+  // robust noise (0 when not measured); a detector's own heights are raised to it.
+  double noise_floor;
   const PerceptionOptions& options;
+};
+
+// Output of a top-view detector: exactly one of values and region is set.
+struct TopViewOutput {
+  cv::Mat values;  // CV_32F: an image for the band stage (lower < v < upper), NaN where none
+  cv::Mat region;  // CV_8U 0/255: the detector's own wrinkle region (no band)
+  cv::Mat shown;   // CV_32F: the image the detector decided on (result.normalized_image)
 };
 
 struct DetectorInfo {
@@ -35,7 +49,10 @@ struct DetectorInfo {
   // What the detector computes, with the rule's numbers taken from the options of the run
   // (issue 23 item 7: reports and --help never print a default the run did not use).
   std::function<std::string(const PerceptionOptions&)> describe;
-  std::function<std::vector<float>(const DetectorInput&)> compute;
+  // Exactly one of per_point and top_view is set: the detector's kind.
+  std::function<std::vector<float>(const DetectorInput&)> per_point;
+  std::function<TopViewOutput(const TopViewInput&)> top_view;
+  bool IsTopView() const { return static_cast<bool>(top_view); }
   // Default thresholds on the normalised image and where they come from.
   double lower_threshold = 0.4;
   double upper_threshold = 0.95;
@@ -51,14 +68,11 @@ struct DetectorInfo {
   // calls, e.g. "pcl::RSDEstimation". The speed claim compares like with like
   // (eval/paper_claims.h): ironkit's fast WiLD only against an "ironkit" RSD.
   std::string implementation = "ironkit";
-  // Optional: returns the CV_8U 0/255 wrinkle region (before the minimum-area filter) and
-  // optionally the image to show as "normalized". Null = the common threshold stage.
-  std::function<cv::Mat(const DetectorImageInput&, cv::Mat* shown)> region;
   // False when the region stage ignores lower/upper_threshold (reports show no band then).
   bool uses_thresholds = true;
-  // The stages a detector needs: normals (skipped, and not timed, when false) and the relief
-  // image as the input of its own region stage. The detector's timed work is "normals" (when
-  // used) + "descriptor" + "detector_region" (its own region stage, when it has one).
+  // Per-point detectors: whether they read the normals (skipped, and not timed, when false).
+  // The detector's timed work is "normals" (when used) + "descriptor" (per-point) or
+  // "detector_region" (top-view, with the relief it reads when uses_relief).
   bool needs_normals = true;
   bool uses_relief = false;
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <iomanip>
 #include <sstream>
 #include <unordered_set>
@@ -248,85 +249,97 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   }
   const Eigen::Isometry3d board_from_scan = result.grid.board_from_scan;
 
-  // 3. Normals (only for detectors that use them) and the descriptor, on the garment in the
-  // board frame.
-  NormalsResult normals;
-  if (detector.needs_normals) {
-    const std::string normals_key = memo ? NormalsKey(options) : std::string();
-    if (memo && memo->normals_key == normals_key) {
-      normals = memo->normals;
-      clock.Reused("normals", memo->normals_s);
-    } else {
-      normals = EstimateNormals(result.garment_board, options.normals);
-      const double seconds = clock.Stage("normals");
-      if (memo) memo->normals_key = normals_key, memo->normals = normals, memo->normals_s = seconds;
+  // 3. Per-point detectors: normals (when they read them) and the descriptor, on the garment
+  // in the board frame. Top-view detectors read the height map: the projected heights.
+  if (!detector.IsTopView()) {
+    NormalsResult normals;
+    if (detector.needs_normals) {
+      const std::string normals_key = memo ? NormalsKey(options) : std::string();
+      if (memo && memo->normals_key == normals_key) {
+        normals = memo->normals;
+        clock.Reused("normals", memo->normals_s);
+      } else {
+        normals = EstimateNormals(result.garment_board, options.normals);
+        const double seconds = clock.Stage("normals");
+        if (memo) memo->normals_key = normals_key, memo->normals = normals, memo->normals_s = seconds;
+      }
+      result.garment_normals = normals.normals;
     }
-    result.garment_normals = normals.normals;
+    result.descriptor = detector.per_point(DetectorInput{result.garment_board, normals, options});
+    IRONKIT_CHECK(result.descriptor.size() == result.garment_board.size(), "detector '", detector.name,
+                  "' returned ", result.descriptor.size(), " values for ", result.garment_board.size(), " points");
+    clock.Stage("descriptor");
   }
-  result.descriptor = detector.compute(DetectorInput{result.garment_board, normals, options});
-  IRONKIT_CHECK(result.descriptor.size() == result.garment_board.size(), "detector '", detector.name,
-                "' returned ", result.descriptor.size(), " values for ", result.garment_board.size(), " points");
-  clock.Stage("descriptor");
 
-  // 4. Projection to the top-view image.
+  // 4. Projection to the top-view image (a top-view detector's values are the heights).
+  std::vector<float> board_heights;
+  if (detector.IsTopView()) {
+    board_heights.reserve(result.garment_board.size());
+    for (const Vec3f& p : result.garment_board) board_heights.push_back(p.z());
+  }
   std::vector<Vec3f> on_board;
   on_board.reserve(result.garment_board.size());
   for (const Vec3f& p : result.garment_board)
     if (p.z() >= options.projection.min_height) on_board.push_back(p);
   ImageGrid grid = MakeGrid(on_board.empty() ? result.garment_board : on_board, options.projection.pixel_size);
   grid.board_from_scan = board_from_scan;
-  Projection projection = ProjectToImage(result.garment_board, result.descriptor, grid, options.projection);
+  const Projection projection =
+      ProjectToImage(result.garment_board, detector.IsTopView() ? board_heights : result.descriptor, grid, options.projection);
   result.grid = grid;
   result.descriptor_image = projection.values;
   result.mask = projection.mask;
   result.garment_pixel = projection.pixel_of;
   clock.Stage("projection");
 
-  // 5. Mask closing, normalisation, then the one region stage (perception/region.h
-  // WrinkleRegion: band, minimum blob area, relief gate), on the normalised image or on the
-  // detector's own region.
-  Region region = ExtractWrinkleRegion(projection.values, projection.mask, grid.pixel_size, options.region);
-  cv::Mat band_input = region.normalized;
-  double lower = options.region.lower_threshold, upper = options.region.upper_threshold;
-  // A detector's own region stage is its work: timed as "detector_region" (with the relief,
+  // 5. Mask closing and normalisation, the detector's image or region, then the one set of
+  // blob gates (perception/region.h WrinkleRegion: band, minimum blob area, relief, edge band,
+  // fold test).
+  Region region = PrepareRegion(projection.values, projection.mask, options.region);
+  // A top-view detector's own stage is its work: timed as "detector_region" (with the relief,
   // its input for "height"), which the evaluation counts as its time.
-  if (detector.region) clock.Stage("region");
-  // The cloth's relief, computed once: the "height" detector's input and the shared
-  // no-wrinkle decision's measure.
-  if (detector.region || options.region.min_blob_relief > 0) {
+  if (detector.IsTopView()) clock.Stage("region");
+  // The cloth's relief, computed once: the "height" detector's input and the relief gate's
+  // measure; its noise sets the floor of both (the options themselves are left as given).
+  RegionOptions gates = options.region;
+  double noise_floor = 0.0;
+  if (detector.uses_relief || options.region.min_blob_relief > 0) {
     result.relief_image = ReliefImage(projection.height, projection.mask, grid.pixel_size, options.height);
     result.relief_noise = ReliefNoise(result.relief_image, region.inner_mask);
-    const double noise_floor = options.region.noise_factor * result.relief_noise;
-    options.height.seed_height = std::max(options.height.seed_height, noise_floor);
-    if (options.region.min_blob_relief > 0)
-      options.region.min_blob_relief = std::max(options.region.min_blob_relief, noise_floor);
-    result.effective_seed_height = options.height.seed_height;
-    result.effective_min_blob_relief = options.region.min_blob_relief;
+    noise_floor = options.region.noise_factor * result.relief_noise;
+    if (gates.min_blob_relief > 0) gates.min_blob_relief = std::max(gates.min_blob_relief, noise_floor);
+    result.effective_seed_height = std::max(options.height.seed_height, noise_floor);
+    result.effective_min_blob_relief = gates.min_blob_relief;
   }
   // The fold test (perception/fold.h): the height detector's seeds and the shared fold gate.
   FoldCrests folds;
-  if ((detector.region && options.height.fold_seeds) || options.region.fold_gate) {
+  if ((detector.uses_relief && options.height.fold_seeds) || options.region.fold_gate) {
     folds = FindFoldCrests(projection.height, projection.mask, region.inner_mask, grid.pixel_size, options.fold,
                            result.relief_noise);
     result.fold_noise = folds.noise;
     result.fold_threshold = folds.threshold;
     result.fold_crests = folds.crests;
   }
-  if (detector.region) {
-    cv::Mat shown;
-    const cv::Mat raw = detector.region(
-        DetectorImageInput{result.garment_board, result.descriptor, projection, region.inner_mask,
-                           result.relief_image, folds, options}, &shown);
-    cv::Mat own;  // a new buffer: band_input still shares region.normalized's
-    raw.convertTo(own, CV_32F, 1.0 / 255.0);
-    band_input = own;
-    lower = 0.5;
-    upper = 2.0;
-    if (!shown.empty()) region.normalized = shown;
+  if (detector.IsTopView()) {
+    TopViewOutput own = detector.top_view(
+        TopViewInput{projection, region.inner_mask, result.relief_image, folds, noise_floor, options});
+    region.normalized = own.shown;
+    // The per-point value of a top-view detector: its image at the point's pixel.
+    result.descriptor.assign(result.garment.size(), std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t i = 0; i < result.garment.size(); ++i)
+      if (const int px = result.garment_pixel[i]; px >= 0 && !own.shown.empty())
+        result.descriptor[i] = reinterpret_cast<const float*>(own.shown.data)[px];
     clock.Stage("detector_region");
+    region.region = own.region.empty()
+                        ? WrinkleRegion(own.values, region.inner_mask, options.region.lower_threshold,
+                                        options.region.upper_threshold, result.relief_image, grid.pixel_size, gates,
+                                        &region.blobs, result.fold_crests)
+                        : GateBlobs(own.region, region.inner_mask, result.relief_image, grid.pixel_size, gates,
+                                    &region.blobs, result.fold_crests);
+  } else {
+    region.region = WrinkleRegion(region.normalized, region.inner_mask, options.region.lower_threshold,
+                                  options.region.upper_threshold, result.relief_image, grid.pixel_size, gates,
+                                  &region.blobs, result.fold_crests);
   }
-  region.region = WrinkleRegion(band_input, region.inner_mask, lower, upper, result.relief_image,
-                                grid.pixel_size, options.region, &region.blobs, result.fold_crests);
   region.largest_blob = LargestBlobFilled(region.region);
   result.inner_mask = region.inner_mask;
   result.contour = region.contour;
@@ -350,7 +363,7 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   // and is left out, the same for every detector (issue 12 item 10).
   result.wrinkleness_points = projected;
   result.wrinkleness = projected ? static_cast<double>(flagged) / static_cast<double>(projected) : 0.0;
-  clock.Stage(detector.region ? "region_blobs" : "region");
+  clock.Stage(detector.IsTopView() ? "region_blobs" : "region");
 
   // 6. Skeleton and path of the largest blob.
   if (result.wrinkle_pixels == 0) {

@@ -71,18 +71,12 @@ cv::Mat NormalizeOverMask(const cv::Mat& values, const cv::Mat& inner_mask, cons
   return out;
 }
 
-cv::Mat ThresholdRegion(const cv::Mat& normalized, const cv::Mat& inner_mask, double lower, double upper,
-                        int min_blob_pixels, int* blobs) {
-  cv::Mat raw = cv::Mat::zeros(normalized.size(), CV_8U);
-  for (int r = 0; r < normalized.rows; ++r)
-    for (int c = 0; c < normalized.cols; ++c) {
-      const float v = normalized.at<float>(r, c);
-      if (inner_mask.at<std::uint8_t>(r, c) && std::isfinite(v) && v > lower && v < upper)
-        raw.at<std::uint8_t>(r, c) = 255;
-    }
+namespace {
+// Keeps the 8-connected blobs of raw (CV_8U 0/255) of at least min_blob_pixels pixels.
+cv::Mat KeepBlobsOfArea(const cv::Mat& raw, int min_blob_pixels, int* blobs) {
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(raw, labels, stats, centroids, 8, CV_32S);
-  cv::Mat region = cv::Mat::zeros(normalized.size(), CV_8U);
+  cv::Mat region = cv::Mat::zeros(raw.size(), CV_8U);
   int kept = 0;
   std::vector<char> keep(n, 0);
   for (int i = 1; i < n; ++i)
@@ -95,6 +89,19 @@ cv::Mat ThresholdRegion(const cv::Mat& normalized, const cv::Mat& inner_mask, do
       if (keep[labels.at<int>(r, c)]) region.at<std::uint8_t>(r, c) = 255;
   if (blobs) *blobs = kept;
   return region;
+}
+}  // namespace
+
+cv::Mat ThresholdRegion(const cv::Mat& normalized, const cv::Mat& inner_mask, double lower, double upper,
+                        int min_blob_pixels, int* blobs) {
+  cv::Mat raw = cv::Mat::zeros(normalized.size(), CV_8U);
+  for (int r = 0; r < normalized.rows; ++r)
+    for (int c = 0; c < normalized.cols; ++c) {
+      const float v = normalized.at<float>(r, c);
+      if (inner_mask.at<std::uint8_t>(r, c) && std::isfinite(v) && v > lower && v < upper)
+        raw.at<std::uint8_t>(r, c) = 255;
+    }
+  return KeepBlobsOfArea(raw, min_blob_pixels, blobs);
 }
 
 namespace {
@@ -144,18 +151,40 @@ int ApplyEdgeBandGate(cv::Mat& region, const cv::Mat& inner_mask, double band_px
   return KeepComponents(region, labels, keep);
 }
 
-cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
-                      const cv::Mat& relief, double pixel_size, const RegionOptions& options, int* blobs,
-                      const cv::Mat& fold_crests) {
-  const int min_pixels =
-      pixel_size > 0 ? static_cast<int>(std::ceil(options.min_blob_area_m2 / (pixel_size * pixel_size))) : 1;
-  int kept = 0;
-  cv::Mat region = ThresholdRegion(values, inner_mask, lower, upper, std::max(1, min_pixels), &kept);
+namespace {
+int MinBlobPixels(double pixel_size, const RegionOptions& options) {
+  return std::max(1, pixel_size > 0 ? static_cast<int>(std::ceil(options.min_blob_area_m2 / (pixel_size * pixel_size))) : 1);
+}
+
+// The gates after the minimum area, in place; returns the blobs kept.
+int ApplyBlobGates(cv::Mat& region, int kept, const cv::Mat& inner_mask, const cv::Mat& relief, double pixel_size,
+                   const RegionOptions& options, const cv::Mat& fold_crests) {
   if (options.min_blob_relief > 0 && !relief.empty() && kept > 0)
     kept = ApplyReliefGate(region, relief, options.min_blob_relief);
   if (options.edge_band_m > 0 && pixel_size > 0 && kept > 0)
     kept = ApplyEdgeBandGate(region, inner_mask, options.edge_band_m / pixel_size, options.max_edge_fraction);
   if (options.fold_gate && !fold_crests.empty() && kept > 0) kept = ApplyFoldGate(region, fold_crests);
+  return kept;
+}
+}  // namespace
+
+cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
+                      const cv::Mat& relief, double pixel_size, const RegionOptions& options, int* blobs,
+                      const cv::Mat& fold_crests) {
+  int kept = 0;
+  cv::Mat region = ThresholdRegion(values, inner_mask, lower, upper, MinBlobPixels(pixel_size, options), &kept);
+  kept = ApplyBlobGates(region, kept, inner_mask, relief, pixel_size, options, fold_crests);
+  if (blobs) *blobs = kept;
+  return region;
+}
+
+cv::Mat GateBlobs(const cv::Mat& region_in, const cv::Mat& inner_mask, const cv::Mat& relief, double pixel_size,
+                  const RegionOptions& options, int* blobs, const cv::Mat& fold_crests) {
+  cv::Mat raw;
+  cv::bitwise_and(region_in, inner_mask, raw);
+  int kept = 0;
+  cv::Mat region = KeepBlobsOfArea(raw, MinBlobPixels(pixel_size, options), &kept);
+  kept = ApplyBlobGates(region, kept, inner_mask, relief, pixel_size, options, fold_crests);
   if (blobs) *blobs = kept;
   return region;
 }
@@ -179,8 +208,7 @@ cv::Mat LargestBlobFilled(const cv::Mat& binary) {
   return out;
 }
 
-Region ExtractWrinkleRegion(const cv::Mat& values, const cv::Mat& mask, double pixel_size,
-                            const RegionOptions& options) {
+Region PrepareRegion(const cv::Mat& values, const cv::Mat& mask, const RegionOptions& options) {
   options.Check();
   Region out;
   out.inner_mask = InnerMask(mask, options);
@@ -192,6 +220,12 @@ Region ExtractWrinkleRegion(const cv::Mat& values, const cv::Mat& mask, double p
     });
   }
   out.normalized = NormalizeOverMask(values, out.inner_mask, options);
+  return out;
+}
+
+Region ExtractWrinkleRegion(const cv::Mat& values, const cv::Mat& mask, double pixel_size,
+                            const RegionOptions& options) {
+  Region out = PrepareRegion(values, mask, options);
   const int min_pixels = static_cast<int>(std::ceil(options.min_blob_area_m2 / (pixel_size * pixel_size)));
   out.region = ThresholdRegion(out.normalized, out.inner_mask, options.lower_threshold,
                                options.upper_threshold, std::max(1, min_pixels), &out.blobs);

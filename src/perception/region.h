@@ -27,6 +27,10 @@ cv::Mat NormalizeOverMask(const cv::Mat& values, const cv::Mat& inner_mask, cons
 cv::Mat ThresholdRegion(const cv::Mat& normalized, const cv::Mat& inner_mask, double lower, double upper,
                         int min_blob_pixels, int* blobs = nullptr);
 
+// Inner mask, its contour and the normalised image (the region stage's inputs; region empty).
+Region PrepareRegion(const cv::Mat& values, const cv::Mat& mask, const RegionOptions& options);
+
+// PrepareRegion, then L_t < v < H_t and the minimum blob area (no other gate).
 Region ExtractWrinkleRegion(const cv::Mat& values, const cv::Mat& mask, double pixel_size,
                             const RegionOptions& options);
 
@@ -46,11 +50,15 @@ int ApplyEdgeBandGate(cv::Mat& region, const cv::Mat& inner_mask, double band_px
 // is empty), then the edge-band gate (blobs along the garment's outline dropped; skipped when
 // options.edge_band_m is 0), then the fold gate (blobs without a fold crest of fold_crests
 // dropped, perception/fold.h; skipped when options.fold_gate is false or fold_crests is empty).
-// A detector with its own region stage passes its 0/1 image with (0.5, 2).
 // Returns CV_8U 0/255; *blobs = the blobs kept.
 cv::Mat WrinkleRegion(const cv::Mat& values, const cv::Mat& inner_mask, double lower, double upper,
                       const cv::Mat& relief, double pixel_size, const RegionOptions& options,
                       int* blobs = nullptr, const cv::Mat& fold_crests = cv::Mat());
+
+// The same gates for a region a detector made itself (CV_8U 0/255, no band): its pixels in
+// inner_mask, blobs below the minimum area removed, then the relief, edge-band and fold gates.
+cv::Mat GateBlobs(const cv::Mat& region, const cv::Mat& inner_mask, const cv::Mat& relief, double pixel_size,
+                  const RegionOptions& options, int* blobs = nullptr, const cv::Mat& fold_crests = cv::Mat());
 
 // Filled largest 8-connected blob of a binary image (empty image if none).
 cv::Mat LargestBlobFilled(const cv::Mat& binary);
