@@ -86,9 +86,30 @@ TEST(Pipeline, CheckedGarmentOnAStripedCoverIsFoundByItsHeight) {
   EXPECT_GT(iou(by_fallback), 0.9) << by_fallback.BriefReport();
   EXPECT_TRUE(std::any_of(by_fallback.warnings.begin(), by_fallback.warnings.end(),
                           [](const std::string& w) { return w.find("height_fallback") != std::string::npos; }));
+  // The choice is recorded once: the colour segmenter fell back to depth only.
+  EXPECT_EQ(r.segmenter, "colour_proud_of_cover");
+  EXPECT_FALSE(r.segmenter_fallback);
+  EXPECT_EQ(by_fallback.segmenter, "depth_only");
+  EXPECT_TRUE(by_fallback.segmenter_fallback);
   PerceptionOptions colour_only = fallback_only;
   colour_only.segmentation.height_fallback = false;
   EXPECT_LT(iou(RunPerception(scene, colour_only)), 0.6) << "colour alone found it: the test proves nothing";
+}
+
+TEST(Pipeline, TheSegmenterIsChosenFromTheEvidenceAndRecorded) {
+  testing::RidgeSpec ridge;
+  Scan coloured = testing::MakeBoardScene({ridge}, 0.003, 0.0003);
+  Scan depth_only = coloured;
+  depth_only.colors.clear();
+  EXPECT_EQ(RunPerception(coloured, PerceptionOptions()).segmenter, "colour_proud_of_cover");
+  const PerceptionResult without_colour = RunPerception(depth_only, PerceptionOptions());
+  EXPECT_EQ(without_colour.segmenter, "depth_only");
+  EXPECT_FALSE(without_colour.segmenter_fallback);
+  EXPECT_GT(without_colour.garment.size(), 1000u) << without_colour.BriefReport();
+  PerceptionOptions paper;
+  paper.segmentation.features = SegmentationOptions::Features::kPaper;
+  paper.segmentation.rule = SegmentationOptions::GarmentRule::kHighestCentroid;
+  EXPECT_EQ(RunPerception(coloured, paper).segmenter, "paper_kmeans");
 }
 
 TEST(Pipeline, NoPlaneIsAStatus) {

@@ -39,6 +39,10 @@ struct PerceptionResult {
   std::vector<std::string> warnings;
   std::size_t excluded_tall_points = 0;
   double garment_lift = 0.0;  // m, garment clusters' median height above the cover's
+  // The segmenter whose garment was kept (perception/garment_segmenter.h: paper_kmeans,
+  // colour_proud_of_cover, depth_only) and whether depth_only was the colour one's fallback.
+  std::string segmenter;
+  bool segmenter_fallback = false;
   // Relief noise of the flat cloth (m, ReliefNoise) and the no-wrinkle thresholds it set
   // (RegionOptions::noise_factor); 0 when the relief was not computed.
   double relief_noise = 0.0;

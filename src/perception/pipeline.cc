@@ -15,8 +15,8 @@
 #include "perception/board_outline.h"
 #include "perception/detector_height.h"
 #include "perception/detectors.h"
+#include "perception/garment_segmenter.h"
 #include "perception/options_json.h"
-#include "perception/overhang.h"
 #include "perception/projection.h"
 #include "perception/region.h"
 #include "perception/skeleton_path.h"
@@ -120,56 +120,11 @@ bool FindScene(const Scan& scan, PerceptionOptions& options, PerceptionResult& r
   const std::vector<std::uint32_t> candidates =
       GarmentCandidates(points_board, outline, options.segmentation.min_height, options.max_garment_height,
                         options.max_object_height, options.object_skirt_height, &result.excluded_tall_points);
-  // Segmentation by height alone (depth-only scans, and the height fallback): every point one
-  // grey, two clusters (more would slice the cover's own noise into height levels), and no
-  // overhang, which is grown by colour: without colour every point below the board would match
-  // (household held-out 01, depth only: garment IoU 0.44 -> 0.53 but height JSI 0.85 -> 0.05).
-  const std::vector<Rgb> grey(scan.has_colors() ? 0 : scan.size(), Rgb{128, 128, 128});
-  const auto by_height = [&](const std::vector<Rgb>& one_grey) {
-    SegmentationOptions o = options.segmentation;
-    o.clusters = 2;
-    o.include_overhang = false;
-    return SegmentGarment(points_board, one_grey, candidates, o);
-  };
-  const SegmentationOptions& segmentation = options.segmentation;
-  SegmentationResult seg = scan.has_colors() ? SegmentGarment(points_board, scan.colors, candidates, segmentation)
-                                             : by_height(grey);
-  if (scan.has_colors() && seg.nothing_proud && segmentation.height_fallback &&
-      segmentation.rule == SegmentationOptions::GarmentRule::kProudOfCover &&
-      segmentation.features == SegmentationOptions::Features::kColourHeight) {
-    SegmentationResult geometric = by_height(std::vector<Rgb>(scan.size(), Rgb{128, 128, 128}));
-    // Cloth lies flat: most of it within a centimetre of the board, and it covers a real share
-    // of the candidates. What stands proud of a bare table is the foot of a mug or a carton
-    // (PCL's table clouds: 1,351 and 2,186 points, cm high), not a garment.
-    std::vector<float> heights;
-    for (std::uint32_t i : geometric.garment) heights.push_back(points_board[i].z());
-    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
-    const bool cloth_like = !heights.empty() && heights[heights.size() / 2] <= 0.01f &&
-                            static_cast<double>(geometric.garment.size()) >=
-                                segmentation.min_cluster_share * static_cast<double>(candidates.size());
-    if (!geometric.garment.empty() && !geometric.nothing_proud && cloth_like) {
-      geometric.warnings.push_back(
-          "segmentation: no colour cluster stands proud of the cover (a patterned garment on a patterned cover?); "
-          "the garment was found by its height alone (segmentation.height_fallback)");
-      geometric.colour_separation = seg.colour_separation;
-      geometric.colour_distance = seg.colour_distance;
-      geometric.by_height = true;
-      seg = std::move(geometric);
-    }
-  }
-  // Only where colour could not grow the overhang (no colour, or the garment found by height).
-  // On every scan it helped the household tuning split (seed 1: IoU >= 0.9 on 11 -> 12 of 12)
-  // but added the board's side to paper10's garments (garment IoU 99.77 -> 97.33 %).
-  const bool found_without_colour = !scan.has_colors() || seg.by_height;
-  if (found_without_colour && segmentation.overhang_by_geometry && !seg.garment.empty() &&
-      segmentation.features == SegmentationOptions::Features::kColourHeight) {
-    GeometricOverhangOptions overhang;
-    overhang.depth = segmentation.overhang_depth;
-    overhang.tall_height = options.max_garment_height;
-    overhang.tolerance = std::max(seg.cluster_tolerance, segmentation.cluster_tolerance);
-    overhang.min_cluster_size = segmentation.min_cluster_size;
-    seg.garment = GrowOverhangByGeometry(points_board, outline, seg.garment, overhang);
-  }
+  const SceneSegmentation scene = SegmentScene(points_board, scan.colors, outline, candidates, options.segmentation,
+                                               options.max_garment_height);
+  const SegmentationResult& seg = scene.segmentation;
+  result.segmenter = SegmenterName(scene.segmenter);
+  result.segmenter_fallback = scene.fallback;
   for (const std::string& w : seg.warnings) result.warnings.push_back(w);
   result.garment_lift = seg.garment_lift;
   clock.Stage("segmentation");

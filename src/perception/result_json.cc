@@ -63,6 +63,8 @@ json ToJson(const PerceptionResult& r, const Scan& scan, const PerceptionOptions
   j["warnings"] = r.warnings;
   j["excluded_tall_points"] = r.excluded_tall_points;
   j["garment_lift"] = r.garment_lift;
+  j["segmenter"] = r.segmenter;
+  j["segmenter_fallback"] = r.segmenter_fallback;
   j["relief_noise"] = r.relief_noise;
   j["fold_noise"] = r.fold_noise;
   j["fold_threshold"] = r.fold_threshold;
