@@ -309,37 +309,6 @@ ImageGrid ReadGridJson(const std::string& path) {
 
 }  // namespace
 
-namespace {
-
-// A depth frame's per-pixel mask: pixel (u, v) is input vertex v * width + u.
-Labels FrameMaskLabels(const Scan& scan, const std::string& png) {
-  Labels labels;
-  labels.source = "png-frame:" + fs::path(png).filename().string();
-  cv::Mat mask;
-  try {
-    mask = ReadImage(png, /*color=*/false);
-  } catch (const Error& e) {
-    labels.status = LabelStatus::kUnreadable;
-    labels.message = e.what();
-    return labels;
-  }
-  if (static_cast<std::size_t>(mask.cols) * mask.rows != scan.input_vertex_count) {
-    labels.status = LabelStatus::kWrongLength;
-    labels.message = png + ": a per-pixel frame mask of " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) +
-                     " px but the frame has " + std::to_string(scan.input_vertex_count) +
-                     " pixels (a top-view mask needs its NAME.result.json beside it)";
-    return labels;
-  }
-  labels.per_vertex.assign(scan.input_vertex_count, 0);
-  for (int v = 0; v < mask.rows; ++v)
-    for (int u = 0; u < mask.cols; ++u)
-      if (mask.at<std::uint8_t>(v, u) != 0) labels.per_vertex[static_cast<std::size_t>(v) * mask.cols + u] = 1;
-  labels.status = LabelStatus::kOk;
-  return labels;
-}
-
-}  // namespace
-
 Labels LabelsFromMask(const Scan& scan, const std::string& png, const std::string& grid_json,
                       const LabelOptions& options) {
   Labels labels;
@@ -398,9 +367,14 @@ std::string PngText(const std::string& png, const std::string& keyword) {
   }
 }
 
-Labels LabelsFromVertexImage(const Scan& scan, const std::string& png) {
+namespace {
+
+// A label image with one pixel per input vertex (pixel (u, v) is vertex v * width + u): a
+// vertex label image (region_image: value = region id, its provenance in a tEXt chunk) or a
+// depth frame's per-pixel mask (0 / non-zero).
+Labels PerPixelLabels(const Scan& scan, const std::string& png, bool region_image) {
   Labels labels;
-  labels.source = "vertex_png:" + fs::path(png).filename().string();
+  labels.source = (region_image ? "vertex_png:" : "png-frame:") + fs::path(png).filename().string();
   cv::Mat image;
   try {
     image = ReadImage(png, /*color=*/false);
@@ -409,27 +383,40 @@ Labels LabelsFromVertexImage(const Scan& scan, const std::string& png) {
     labels.message = e.what();
     return labels;
   }
-  if (image.type() != CV_8U || static_cast<std::size_t>(image.total()) != scan.input_vertex_count) {
-    labels.status = image.type() != CV_8U ? LabelStatus::kUnreadable : LabelStatus::kWrongLength;
-    labels.message = png + ": vertex label image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                     (image.type() != CV_8U ? " but not 8-bit grey" : "") + " (" + std::to_string(image.total()) +
-                     " px) but the scan has " + std::to_string(scan.input_vertex_count) + " vertices";
+  const bool grey8 = image.type() == CV_8U;
+  if (!grey8 || static_cast<std::size_t>(image.total()) != scan.input_vertex_count) {
+    labels.status = grey8 ? LabelStatus::kWrongLength : LabelStatus::kUnreadable;
+    const std::string size = std::to_string(image.cols) + "x" + std::to_string(image.rows);
+    labels.message =
+        region_image ? png + ": vertex label image is " + size + (grey8 ? "" : " but not 8-bit grey") + " (" +
+                           std::to_string(image.total()) + " px) but the scan has " +
+                           std::to_string(scan.input_vertex_count) + " vertices"
+                     : png + ": a per-pixel frame mask of " + size + " px" + (grey8 ? "" : ", not 8-bit grey,") +
+                           " but the frame has " + std::to_string(scan.input_vertex_count) +
+                           " pixels (a top-view mask needs its NAME.result.json beside it)";
     return labels;
   }
   labels.per_vertex.assign(scan.input_vertex_count, 0);
-  labels.region_ids.assign(scan.input_vertex_count, 0);
+  if (region_image) labels.region_ids.assign(scan.input_vertex_count, 0);
   for (int r = 0; r < image.rows; ++r) {
     for (int c = 0; c < image.cols; ++c) {
       const std::uint8_t v = image.at<std::uint8_t>(r, c);
       const std::size_t i = static_cast<std::size_t>(r) * image.cols + c;
       labels.per_vertex[i] = v != 0;
-      labels.region_ids[i] = v;
+      if (region_image) labels.region_ids[i] = v;
     }
   }
-  labels.provenance = PngText(png, "ironkit:label-start");
+  if (region_image) labels.provenance = PngText(png, "ironkit:label-start");
   labels.status = LabelStatus::kOk;
   return labels;
 }
+
+// A depth frame's per-pixel mask.
+Labels FrameMaskLabels(const Scan& scan, const std::string& png) { return PerPixelLabels(scan, png, false); }
+
+}  // namespace
+
+Labels LabelsFromVertexImage(const Scan& scan, const std::string& png) { return PerPixelLabels(scan, png, true); }
 
 namespace {
 
