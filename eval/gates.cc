@@ -1,5 +1,6 @@
 #include "eval/gates.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
@@ -123,6 +124,25 @@ bool IsSummaryField(const std::string& field) {
 }
 
 Gate ParseGate(const std::string& text) { return Parser(text).Parse(); }
+
+std::vector<Gate> ParseGates(const std::vector<std::string>& texts) {
+  std::vector<Gate> gates;
+  for (const std::string& t : texts) gates.push_back(ParseGate(t));
+  return gates;
+}
+
+std::string GateUsageProblem(const Gate& gate, const std::vector<std::string>& descriptors, bool have_reference) {
+  std::string list;
+  for (const std::string& d : descriptors) list += (list.empty() ? "" : ", ") + d;
+  for (const GateMetric& m : gate.Metrics()) {
+    if (m.reference && !have_reference)
+      return "gate '" + gate.text + "' uses '" + m.Name() + "' but no --reference was given";
+    if (!m.reference && std::find(descriptors.begin(), descriptors.end(), m.descriptor) == descriptors.end())
+      return "gate '" + gate.text + "' needs descriptor '" + m.descriptor + "', which is not in --descriptors (" +
+             list + ")";
+  }
+  return "";
+}
 
 GateOutcome EvaluateGate(const Gate& gate, const MetricLookup& lookup) {
   GateOutcome out;

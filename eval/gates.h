@@ -40,6 +40,12 @@ struct Gate {
 // @throws Error naming the gate and what is wrong with it.
 Gate ParseGate(const std::string& text);
 
+// ParseGate of each. @throws Error naming the first bad gate.
+std::vector<Gate> ParseGates(const std::vector<std::string>& texts);
+// What makes a parsed gate unusable in a run of `descriptors` ("" = nothing): a "ref." term
+// without a reference results.json, or a descriptor the run does not evaluate.
+std::string GateUsageProblem(const Gate& gate, const std::vector<std::string>& descriptors, bool have_reference);
+
 // Looks a metric up; none when missing or null (no scored scans).
 using MetricLookup = std::function<std::optional<double>(const GateMetric&)>;
 

@@ -11,7 +11,7 @@ foreach(lib ironkit_eval ironkit_synth ironkit_control ironkit_closed_loop ironk
     target_link_libraries(ironkit PRIVATE ${lib})
   endif()
 endforeach()
-# cmd_eval.cc renders per-scan report figures when the render module is built.
+# eval_support.cc renders per-scan report figures when the render module is built.
 if(TARGET ironkit_render_client)
   target_compile_definitions(ironkit PRIVATE IRONKIT_HAVE_RENDER)
 endif()

@@ -2,14 +2,17 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/check.h"
 #include "core/log.h"
+#include "eval/dataset.h"
 #include "eval/results_log.h"
 
 namespace ironkit::cli {
@@ -169,6 +172,31 @@ std::string TaskList(const std::vector<int>& tasks) {
 }
 
 }  // namespace
+
+std::vector<std::string> ArgsWithoutSlurm(int argc, char** argv) {
+  static const std::set<std::string> kFlags{"--slurm"};
+  static const std::set<std::string> kWithValue{"--partition", "--array-size", "--sbatch-arg",
+                                                "--max-resubmits", "--tune-array-size"};
+  std::vector<std::string> out;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const std::string key = a.substr(0, a.find('='));
+    if (kFlags.count(a)) continue;
+    if (kWithValue.count(key)) {
+      if (a.find('=') == std::string::npos) ++i;  // its value is the next word
+      continue;
+    }
+    out.push_back(a);
+  }
+  return out;
+}
+
+int TuningShardCount(const std::string& tune, const SlurmOptions& options) {
+  if (tune.empty()) return 0;
+  const int scans = static_cast<int>(eval::ReadDataset(tune).scans.size());
+  const int asked = options.tune_array_size > 0 ? options.tune_array_size : options.array_size;
+  return std::max(1, std::min(asked, scans));
+}
 
 int SubmitEvalToSlurm(const std::string& outdir, const std::vector<std::string>& out_dirs,
                       const std::vector<std::string>& eval_args, bool has_thresholds_file, int tune_shards,

@@ -22,6 +22,13 @@ struct SlurmOptions {
   int max_resubmits = 2;  // rounds of resubmitting failed shards
 };
 
+// The eval command line without "eval" and the Slurm options (for the job scripts).
+std::vector<std::string> ArgsWithoutSlurm(int argc, char** argv);
+
+// Tasks of the tuning array: --tune-array-size (0: --array-size), at most one per scan of the
+// tuning split `tune` (a shard without scans would be a wasted job); 0 without a split.
+int TuningShardCount(const std::string& tune, const SlurmOptions& options);
+
 // eval_args: the eval command line (without "eval" and the Slurm options); out_dirs: the
 // output folder of each dataset (one: outdir); tune_shards: tasks of the tuning array (0: one
 // --tune-only job, e.g. without a tuning split; unused with a thresholds file). Prints the job
