@@ -301,7 +301,7 @@ std::vector<Block> BuildDocument(const DatasetEval& eval, const ReportInputs& in
                        "thresholds chosen on the tuning split by the one protocol every baseline's "
                        "are (the best mean JSI there). \"WiLD, paper preset\" = exactly the paper's "
                        "pipeline with the paper's parameters (--preset paper: every deviation at its "
-                       "paper value)."));
+                       "paper value; --config and --set do not apply to it)."));
   Table legend;
   legend.header = {"#", "Scan", "Status", "Labelled vertices", "Label source", "Metadata"};
   for (std::size_t i = 0; i < eval.scans.size(); ++i) {

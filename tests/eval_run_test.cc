@@ -1,6 +1,7 @@
 // The orchestration of `ironkit eval` in the eval library (eval/run.h, issue 24 item 5), tested
 // without the command line: gates and floors of a finished evaluation, the registered
-// thresholds and the thresholds file's checks.
+// thresholds and the thresholds file's checks; and (through the CLI) the paper-preset row,
+// which is the paper's pipeline whatever --config and --set say.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -196,6 +197,55 @@ TEST(Thresholds, RegisteredOnesAreWrittenAndAFileIsOnlyUsedByTheSameRun) {
   EXPECT_EQ(errors[0].rfind(run.written + ": its thresholds were chosen with other options", 0), 0u) << errors[0];
   EXPECT_NE(errors[0].find("options.rsd.normals.radius"), std::string::npos) << errors[0];
   fs::remove_all(out);
+}
+
+// --- the paper row through the CLI ---
+
+// `ironkit eval ARGS` (stdout and stderr to files in dir); its exit code.
+int RunEval(const fs::path& dir, const std::string& args) {
+  const std::string command = std::string(IRONKIT_BINARY) + " eval " + args + " >" + (dir / "stdout.txt").string() +
+                              " 2>" + (dir / "stderr.txt").string();
+  const int rc = std::system(command.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// The thresholds file's per-run options and thresholds of `--tune-only` with `extra` options
+// (no scan is run: the registered thresholds of each run, from its options).
+json TuneOnly(const fs::path& dir, const std::string& name, const std::string& extra) {
+  const fs::path out = dir / name;
+  const std::string data = std::string(IRONKIT_SOURCE_DIR) + "/datasets/paper10";
+  EXPECT_EQ(RunEval(dir, data + " -o " + out.string() + " --descriptors wild,paper --no-tune --tune-only -q " + extra),
+            0)
+      << ReadText(dir / "stderr.txt");
+  std::ifstream in(out / "thresholds.json");
+  return json::parse(in, nullptr, false);
+}
+
+TEST(PaperRow, IsThePapersPipelineWhateverConfigAndSetSay) {
+  if (!fs::exists(std::string(IRONKIT_SOURCE_DIR) + "/datasets/paper10")) GTEST_SKIP() << "datasets/paper10 absent";
+  const fs::path dir = TempDir("paper_row");
+  const json plain = TuneOnly(dir, "plain", "");
+  std::ofstream(dir / "config.json") << R"({"normals": {"radius": 0.025}, "region": {"min_blob_area_m2": 0.001}})";
+  const json changed = TuneOnly(dir, "changed",
+                                "--config " + (dir / "config.json").string() +
+                                    " --set region.lower_threshold=0.3 --set wild.radius=0.025");
+  ASSERT_TRUE(plain.is_object() && changed.is_object());
+  const json& before = plain["fingerprint"]["options"];
+  const json& after = changed["fingerprint"]["options"];
+  // --config and --set reach ironkit's WiLD ...
+  EXPECT_EQ(after["wild"]["region"]["lower_threshold"], 0.3);
+  EXPECT_EQ(after["wild"]["normals"]["radius"], 0.025);
+  EXPECT_EQ(after["wild"]["wild"]["radius"], 0.025);
+  EXPECT_EQ(changed["thresholds"]["wild"]["source"], "--config/--set");
+  // ... but not the paper row: every option as without them, the paper's band and its source.
+  EXPECT_EQ(after["paper"], before["paper"]);
+  EXPECT_EQ(after["paper"]["region"]["lower_threshold"], 0.4);
+  EXPECT_EQ(changed["thresholds"]["paper"], plain["thresholds"]["paper"]);
+  EXPECT_NE(changed["thresholds"]["paper"]["source"].get<std::string>().find("(paper preset)"), std::string::npos);
+  // The help says so.
+  EXPECT_EQ(RunEval(dir, "--help"), 0);
+  EXPECT_NE(ReadText(dir / "stdout.txt").find("--config and --set do not apply to it"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -170,10 +170,10 @@ void AddEvalOptions(CLI::App& app, EvalArgs& a) {
   app.add_option("-o,--output", a.outdir, "output folder (one subfolder per dataset when several)");
   app.add_option("--descriptors", a.descriptors,
                  "comma-separated detectors, or 'all' (registered: " + Join(RegisteredDetectors()) +
-                     "; 'paper' = WiLD with --preset paper, the paper's exact pipeline)")
+                     "; 'paper' = WiLD with --preset paper, the paper's exact pipeline; --config and --set do not apply to it)")
       ->capture_default_str();
-  app.add_option("--config", a.config, "perception options JSON (as `perceive --print-options`)");
-  app.add_option("--set", a.settings, "override one option, e.g. --set normals.radius=0.03 (repeatable)");
+  app.add_option("--config", a.config, "perception options JSON (as `perceive --print-options`; every run but 'paper')");
+  app.add_option("--set", a.settings, "override one option, e.g. --set normals.radius=0.03 (repeatable; every run but 'paper')");
   app.add_option("--up", a.up,
                  "scan-frame up axis, e.g. 0,-1,0, or auto (from each scan's largest plane); default: "
                  "dataset.json, else auto");
@@ -350,10 +350,11 @@ int BuildEvalOptions(const EvalArgs& a, const std::vector<std::string>& descript
   const std::string up_default = UpComesFromDataset(a.up, a.config, a.settings) ? "auto" : a.up;
   for (const std::string& d : descriptors) {
     if (d == eval::kPaperRun) {
-      // The paper's exact pipeline: the preset, then the user's --set (on top of --config).
-      std::vector<std::string> paper = PresetAssignments("paper");
-      paper.insert(paper.end(), a.settings.begin(), a.settings.end());
-      options->perception_for[d] = LoadPerceptionOptions("wild", a.config, paper, "", up_default, a.threads);
+      // The paper's exact pipeline: the preset on ironkit's defaults, never the user's --config or
+      // --set (the scan's up axis still comes from --up or dataset.json, the threads from --threads).
+      const std::string paper_up = UpComesFromDataset(a.up, "", {}) ? "auto" : a.up;
+      options->perception_for[d] =
+          LoadPerceptionOptions("wild", "", PresetAssignments("paper"), "", paper_up, a.threads);
     } else {
       options->perception_for[d] =
           LoadPerceptionOptions(eval::DetectorOfRun(d), a.config, a.settings, "", up_default, a.threads);
