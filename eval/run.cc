@@ -453,6 +453,22 @@ std::string Join(const std::vector<std::string>& v) {
   return s;
 }
 
+// Every finished scan of this run (those it ran and those from its log), in dataset order.
+DatasetEval FinishedInOrder(const Dataset& set, const std::vector<DatasetScan>& mine, const DatasetEval& ran,
+                            const std::map<std::string, ScanEval>& finished) {
+  DatasetEval result;
+  result.dataset = set;
+  result.descriptors = ran.descriptors;
+  result.interrupted = ran.interrupted;
+  std::map<std::string, const ScanEval*> by_name;
+  for (const ScanEval& s : ran.scans) by_name[s.entry.name] = &s;
+  for (const auto& [name, s] : finished) by_name[name] = &s;
+  for (const DatasetScan& e : mine)
+    if (by_name.count(e.name)) result.scans.push_back(*by_name.at(e.name));
+  result.summary = Summarize(result.scans, result.descriptors);
+  return result;
+}
+
 struct DatasetOutcome {
   RunStatus status = RunStatus::kOk;  // kOk, kGateFailed, kUsage, kInterrupted
   bool incomplete = false;
@@ -493,18 +509,7 @@ DatasetOutcome EvaluateRunDataset(const Dataset& set, const EvalOptions& options
   const DatasetEval ran = EvaluateDataset(todo, run);
   if (!ran.interrupted) writer.Append(DoneLine(mine.size()));
 
-  // Every finished scan of this run, in dataset order.
-  DatasetEval result;
-  result.dataset = set;
-  result.descriptors = options.descriptors;
-  result.interrupted = ran.interrupted;
-  std::map<std::string, const ScanEval*> by_name;
-  for (const ScanEval& s : ran.scans) by_name[s.entry.name] = &s;
-  for (const auto& [name, s] : finished) by_name[name] = &s;
-  for (const DatasetScan& e : mine)
-    if (by_name.count(e.name)) result.scans.push_back(*by_name.at(e.name));
-  result.summary = Summarize(result.scans, options.descriptors);
-
+  const DatasetEval result = FinishedInOrder(set, mine, ran, finished);
   DatasetOutcome outcome;
   if (!o.shard.whole()) {
     if (hooks.shard_done)
