@@ -19,8 +19,11 @@ constexpr double kMargin = 1e-5;
 // Automatic cell size: aim at about this many points per occupied cell. Fewer points per
 // cell means fewer single-point tests at the sphere but more cells to classify and more
 // per-query-cell work; measured with bench/descriptor_bench.cc on the dense sheet (best 4-6
-// cells per radius) and on KinectFusion-like density and a synthetic scan (best 2).
-constexpr double kTargetPointsPerCell = 32.0;
+// cells per radius) and on KinectFusion-like density and a synthetic scan (best 2 with
+// whole-cell tests). With 16-point chunks and SIMD candidate lists (ball_sums.h), on the
+// 538k-point room scan (1 thread): WiLD (3 cm) 0.19 s at 3 cells per radius against
+// 0.21 s at 2 and 0.23 s at 4; normals (2 cm) the same at 2 and 3, 0.39 s at 4.
+constexpr double kTargetPointsPerCell = 16.0;
 constexpr int kMinCellsPerRadius = 2;
 constexpr int kMaxCellsPerRadius = 6;
 // The (ix, iy) column table is dense: cap its size (the cell size grows when a cloud is
@@ -103,28 +106,45 @@ BallGrid::BallGrid(const std::vector<Vec3f>& points, double radius, int cells_pe
   ny_ = static_cast<int>(extent.y() / cell_size_) + 1;
   nz_ = static_cast<int>(extent.z() / cell_size_) + 1;
 
-  // Cell indices, then a stable two-pass counting sort by (column, iz).
+  // Cell indices, then a stable three-pass counting sort by (column, iz, sub-cell): the
+  // sub-cell is the Morton index of the point's cell of a 4x4x4 grid inside its cell, so
+  // each cell's points run in Morton order and its chunks (neighbors.h) are compact.
   std::vector<std::int32_t> iz(n);
   std::vector<std::uint32_t> column(n);
-  const auto index_of = [&](double v, double o, int count) {
-    const double f = std::floor((v - o) / cell_size_);
-    return static_cast<int>(std::clamp(f, 0.0, static_cast<double>(count - 1)));
+  std::vector<std::uint8_t> sub(n);
+  const auto index_of = [&](double v, double o, int count, int* sub_index) {
+    const double t = (v - o) / cell_size_;
+    const double f = std::clamp(std::floor(t), 0.0, static_cast<double>(count - 1));
+    *sub_index = static_cast<int>(std::clamp(std::floor((t - f) * 4.0), 0.0, 3.0));
+    return static_cast<int>(f);
   };
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::int64_t k = 0; k < count; ++k) {
     const auto i = static_cast<std::size_t>(k);
-    const int ix = index_of(points[i].x(), origin_.x(), nx_);
-    const int iy = index_of(points[i].y(), origin_.y(), ny_);
-    iz[i] = index_of(points[i].z(), origin_.z(), nz_);
+    int sx, sy, sz;
+    const int ix = index_of(points[i].x(), origin_.x(), nx_, &sx);
+    const int iy = index_of(points[i].y(), origin_.y(), ny_, &sy);
+    iz[i] = index_of(points[i].z(), origin_.z(), nz_, &sz);
     column[i] = static_cast<std::uint32_t>(ix) * static_cast<std::uint32_t>(ny_) +
                 static_cast<std::uint32_t>(iy);
+    // Bits z1 y1 x1 z0 y0 x0.
+    const auto bit = [](int v, int b) { return (v >> b) & 1; };
+    sub[i] = static_cast<std::uint8_t>(bit(sx, 0) | bit(sy, 0) << 1 | bit(sz, 0) << 2 |
+                                       bit(sx, 1) << 3 | bit(sy, 1) << 4 | bit(sz, 1) << 5);
+  }
+  std::vector<std::uint32_t> by_sub(n);
+  {
+    std::uint32_t start[65] = {0};
+    for (std::size_t i = 0; i < n; ++i) ++start[sub[i] + 1];
+    for (int k = 0; k < 64; ++k) start[k + 1] += start[k];
+    for (std::size_t i = 0; i < n; ++i) by_sub[start[sub[i]]++] = static_cast<std::uint32_t>(i);
   }
   std::vector<std::uint32_t> by_z(n);
   {
     std::vector<std::uint32_t> start(static_cast<std::size_t>(nz_) + 1, 0);
     for (std::size_t i = 0; i < n; ++i) ++start[iz[i] + 1];
     for (int k = 0; k < nz_; ++k) start[k + 1] += start[k];
-    for (std::size_t i = 0; i < n; ++i) by_z[start[iz[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::uint32_t i : by_sub) by_z[start[iz[i]]++] = i;
   }
   const std::size_t columns = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
   order_.resize(n);
@@ -168,19 +188,88 @@ BallGrid::BallGrid(const std::vector<Vec3f>& points, double radius, int cells_pe
     }
     cells_.back().end = static_cast<std::uint32_t>(k + 1);
   }
+  std::uint32_t num_chunks = 0;
+  for (Cell& cell : cells_) {
+    cell.chunk_begin = num_chunks;
+    num_chunks += (cell.end - cell.begin + kChunkPoints - 1) / kChunkPoints;
+    cell.chunk_end = num_chunks;
+  }
+  chunks_.resize(num_chunks);
+  const auto bounds = [&](std::uint32_t begin, std::uint32_t end, Vec3f* lo, Vec3f* hi) {
+    *lo = *hi = Vec3f(x_[begin], y_[begin], z_[begin]);
+    for (std::uint32_t k = begin; k < end; ++k) {
+      const Vec3f p(x_[k], y_[k], z_[k]);
+      *lo = lo->cwiseMin(p);
+      *hi = hi->cwiseMax(p);
+    }
+  };
+  for (auto& box : cell_box_) box.assign(cells_.size() + kPadding, std::numeric_limits<float>::infinity());
   const auto num_cells = static_cast<std::int64_t>(cells_.size());
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::int64_t c = 0; c < num_cells; ++c) {
     Cell& cell = cells_[static_cast<std::size_t>(c)];
-    cell.lo = cell.hi = Vec3f(x_[cell.begin], y_[cell.begin], z_[cell.begin]);
-    for (std::uint32_t k = cell.begin; k < cell.end; ++k) {
-      const Vec3f p(x_[k], y_[k], z_[k]);
-      cell.lo = cell.lo.cwiseMin(p);
-      cell.hi = cell.hi.cwiseMax(p);
-      cell_of_[k] = static_cast<std::uint32_t>(c);
+    bounds(cell.begin, cell.end, &cell.lo, &cell.hi);
+    for (int a = 0; a < 3; ++a) {
+      cell_box_[a][static_cast<std::size_t>(c)] = cell.lo[a];
+      cell_box_[3 + a][static_cast<std::size_t>(c)] = cell.hi[a];
+    }
+    for (std::uint32_t k = cell.begin; k < cell.end; ++k) cell_of_[k] = static_cast<std::uint32_t>(c);
+    // Nearly equal chunks: t * n / m .. (t + 1) * n / m.
+    const std::uint32_t n_cell = cell.end - cell.begin, m = cell.chunk_end - cell.chunk_begin;
+    for (std::uint32_t t = 0; t < m; ++t) {
+      Chunk& chunk = chunks_[cell.chunk_begin + t];
+      const auto cut = [&](std::uint64_t u) {
+        return cell.begin + static_cast<std::uint32_t>(u * n_cell / m);
+      };
+      chunk.begin = cut(t);
+      chunk.count = cut(t + 1) - chunk.begin;
+      bounds(chunk.begin, chunk.begin + chunk.count, &chunk.lo, &chunk.hi);
     }
   }
   for (std::size_t k = 0; k < columns; ++k) column_begin_[k + 1] += column_begin_[k];
+}
+
+namespace {
+// Index range of every ball of cell cq's points along one axis, widened so rounding never
+// drops a cell.
+void IndexRange(float lo, float hi, double reach, double o, double cell_size, int count,
+                int* first, int* last) {
+  *first = static_cast<int>(std::clamp(std::floor((lo - reach - o) / cell_size), 0.0,
+                                       static_cast<double>(count - 1)));
+  *last = static_cast<int>(std::clamp(std::floor((hi + reach - o) / cell_size), 0.0,
+                                      static_cast<double>(count - 1)));
+}
+}  // namespace
+
+void BallGrid::CellRows(std::size_t q, std::vector<std::uint32_t>* rows) const {
+  rows->clear();
+  const Cell& cq = cells_[q];
+  const double reach = radius_ * (1.0 + 1e-4);
+  int x0, x1, y0, y1, z0, z1;
+  IndexRange(cq.lo.x(), cq.hi.x(), reach, origin_.x(), cell_size_, nx_, &x0, &x1);
+  IndexRange(cq.lo.y(), cq.hi.y(), reach, origin_.y(), cell_size_, ny_, &y0, &y1);
+  IndexRange(cq.lo.z(), cq.hi.z(), reach, origin_.z(), cell_size_, nz_, &z0, &z1);
+  const auto by_z = [](const Cell& cell, int z) { return cell.iz < z; };
+  for (int ix = x0; ix <= x1; ++ix) {
+    for (int iy = y0; iy <= y1; ++iy) {
+      const std::size_t col = static_cast<std::size_t>(ix) * ny_ + iy;
+      std::uint32_t c = column_begin_[col], c_end = column_begin_[col + 1];
+      if (c_end - c > 8) {  // tall column (a wall): only its cells in [z0, z1]
+        const auto first = cells_.begin() + c, last = cells_.begin() + c_end;
+        c = static_cast<std::uint32_t>(std::lower_bound(first, last, z0, by_z) - cells_.begin());
+        c_end = static_cast<std::uint32_t>(
+            std::lower_bound(first, last, z1 + 1, by_z) - cells_.begin());
+      }
+      if (c == c_end) continue;
+      // Adjacent columns' cells are adjacent in memory: one range while they follow on.
+      if (!rows->empty() && rows->back() == c) {
+        rows->back() = c_end;
+      } else {
+        rows->push_back(c);
+        rows->push_back(c_end);
+      }
+    }
+  }
 }
 
 void BallGrid::Candidates(std::size_t q, std::vector<std::uint32_t>* full,
@@ -188,45 +277,23 @@ void BallGrid::Candidates(std::size_t q, std::vector<std::uint32_t>* full,
   full->clear();
   band->clear();
   const Cell& cq = cells_[q];
-  // Index range of every ball of q's points, widened so rounding never drops a cell.
-  const double reach = radius_ * (1.0 + 1e-4);
-  const auto range = [&](float lo, float hi, double o, int count, int* first, int* last) {
-    *first = static_cast<int>(std::clamp(std::floor((lo - reach - o) / cell_size_), 0.0,
-                                         static_cast<double>(count - 1)));
-    *last = static_cast<int>(std::clamp(std::floor((hi + reach - o) / cell_size_), 0.0,
-                                        static_cast<double>(count - 1)));
-  };
-  int x0, x1, y0, y1, z0, z1;
-  range(cq.lo.x(), cq.hi.x(), origin_.x(), nx_, &x0, &x1);
-  range(cq.lo.y(), cq.hi.y(), origin_.y(), ny_, &y0, &y1);
-  range(cq.lo.z(), cq.hi.z(), origin_.z(), nz_, &z0, &z1);
-  for (int ix = x0; ix <= x1; ++ix) {
-    for (int iy = y0; iy <= y1; ++iy) {
-      const std::size_t col = static_cast<std::size_t>(ix) * ny_ + iy;
-      std::uint32_t c = column_begin_[col];
-      const std::uint32_t c_end = column_begin_[col + 1];
-      if (c_end - c > 8) {  // tall column (a wall): jump to z0
-        c = static_cast<std::uint32_t>(
-            std::lower_bound(cells_.begin() + c, cells_.begin() + c_end, z0,
-                             [](const Cell& cell, int z) { return cell.iz < z; }) -
-            cells_.begin());
+  std::vector<std::uint32_t> rows;
+  CellRows(q, &rows);
+  for (std::size_t r = 0; r < rows.size(); r += 2) {
+    for (std::uint32_t c = rows[r]; c < rows[r + 1]; ++c) {
+      const Cell& cc = cells_[c];
+      double gap2 = 0.0, far2 = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double g1 = static_cast<double>(cc.lo[a]) - cq.hi[a];
+        const double g2 = static_cast<double>(cq.lo[a]) - cc.hi[a];
+        const double gap = std::max(0.0, std::max(g1, g2));
+        const double far = std::max(static_cast<double>(cc.hi[a]) - cq.lo[a],
+                                    static_cast<double>(cq.hi[a]) - cc.lo[a]);
+        gap2 += gap * gap;
+        far2 += far * far;
       }
-      for (; c < c_end && cells_[c].iz <= z1; ++c) {
-        const Cell& cc = cells_[c];
-        if (cc.iz < z0) continue;
-        double gap2 = 0.0, far2 = 0.0;
-        for (int a = 0; a < 3; ++a) {
-          const double g1 = static_cast<double>(cc.lo[a]) - cq.hi[a];
-          const double g2 = static_cast<double>(cq.lo[a]) - cc.hi[a];
-          const double gap = std::max(0.0, std::max(g1, g2));
-          const double far = std::max(static_cast<double>(cc.hi[a]) - cq.lo[a],
-                                      static_cast<double>(cq.hi[a]) - cc.lo[a]);
-          gap2 += gap * gap;
-          far2 += far * far;
-        }
-        if (gap2 > inside_skip_) continue;
-        (far2 < inside_take_ ? full : band)->push_back(c);
-      }
+      if (gap2 > inside_skip_) continue;
+      (far2 < inside_take_ ? full : band)->push_back(c);
     }
   }
 }

@@ -28,10 +28,24 @@ namespace ironkit {
 class BallGrid {
  public:
   static constexpr std::size_t kPadding = 15;  // >= the widest lane count - 1
+  // Points per chunk at most: one AVX-512 lane group (ball_sums.h tests a chunk in one
+  // straight-line step, kChunkPoints / kLanes vector steps for narrower kernels).
+  static constexpr std::uint32_t kChunkPoints = 16;
   struct Cell {
     std::uint32_t begin = 0, end = 0;  // range of sorted positions
     std::int32_t iz = 0;               // z index of the cell within its column
+    std::uint32_t chunk_begin = 0, chunk_end = 0;  // the cell's chunks
     Eigen::Vector3f lo = Eigen::Vector3f::Zero();  // tight bounds of the cell's points
+    Eigen::Vector3f hi = Eigen::Vector3f::Zero();
+  };
+  // A cell's points are split into ceil(n / kChunkPoints) chunks of nearly equal size,
+  // consecutive in sorted order. Within a cell points are sorted by the Morton index of a
+  // 4x4x4 sub-grid, so a chunk is a compact piece of the cell (halves, quarters) with its
+  // own tight bounds: the sphere cuts fewer points' chunks than whole cells (see
+  // ball_sums.h for the measurement).
+  struct Chunk {
+    std::uint32_t begin = 0, count = 0;  // sorted positions [begin, begin + count)
+    Eigen::Vector3f lo = Eigen::Vector3f::Zero();  // tight bounds of the chunk's points
     Eigen::Vector3f hi = Eigen::Vector3f::Zero();
   };
   enum class Overlap { kOutside, kInside, kPartial };
@@ -48,6 +62,8 @@ class BallGrid {
   std::size_t num_points() const { return order_.size(); }
   std::size_t num_cells() const { return cells_.size(); }
   const Cell& cell(std::size_t c) const { return cells_[c]; }
+  std::size_t num_chunks() const { return chunks_.size(); }
+  const Chunk& chunk(std::size_t k) const { return chunks_[k]; }
   // sorted position -> input index; cells are ranges of sorted positions.
   const std::vector<std::uint32_t>& order() const { return order_; }
   // Coordinates in sorted order, padded with kPadding zeros after the last point, so
@@ -61,6 +77,14 @@ class BallGrid {
   // others that are not outside all balls. Both in a fixed (grid) order.
   void Candidates(std::size_t q, std::vector<std::uint32_t>* full,
                   std::vector<std::uint32_t>* band) const;
+  // The cells Candidates(q) classifies, as ranges of cell indices [rows[2k], rows[2k+1]):
+  // one per x index of the index box around q's balls, holding every (y, z) cell of that
+  // box (and others in the same columns, which any box test rejects). For SIMD kernels
+  // (ball_sums.h), which classify them with cell_box().
+  void CellRows(std::size_t q, std::vector<std::uint32_t>* rows) const;
+  // Tight bounds of every cell, SoA: axis a's lo at cell_box(a), hi at cell_box(3 + a);
+  // padded with kPadding +inf boxes (outside everything).
+  const float* cell_box(int k) const { return cell_box_[k].data(); }
 
   // Where cell c lies relative to the ball of radius r around (px, py, pz).
   Overlap Classify(const Cell& c, float px, float py, float pz) const {
@@ -117,6 +141,8 @@ class BallGrid {
   std::vector<std::uint32_t> order_;
   std::vector<float> x_, y_, z_;
   std::vector<Cell> cells_;
+  std::vector<Chunk> chunks_;
+  std::vector<float> cell_box_[6];
   std::vector<std::uint32_t> column_begin_;  // nx*ny+1: first cell of each (ix, iy) column
   std::vector<std::uint32_t> cell_of_;       // sorted position -> cell
   std::vector<std::int32_t> cell_ix_, cell_iy_;

@@ -22,26 +22,93 @@ struct Moments {
   double n = 0, x = 0, y = 0, z = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
 };
 
+// The smallest eigenvalue of a symmetric positive semi-definite 3x3 matrix and its unit
+// eigenvector, as pcl::eigen33(mat, eigenvalue, eigenvector) computes them (the matrix
+// scaled by its largest |entry|, the eigenvector the longest cross product of two rows of
+// scaled - eigenvalue * I), except that the eigenvalue is the smallest root of the
+// characteristic polynomial found by Newton's method from 0 instead of PCL's closed form.
+// Why: pcl::eigen33's atan2, cos and sin were 12 % of normals + WiLD on the 538k-point room
+// scan (1 thread, ~145 ns a point). Left of its smallest root the monic characteristic
+// polynomial is increasing and concave, so Newton's iterates from 0 rise monotonically to
+// that root without overshooting; on surface patches (one eigenvalue far below the
+// others) 2-4 steps reach double rounding. Balls where it has not converged after kSteps
+// (near-equal smallest eigenvalues) fall back to pcl::eigen33 itself.
+void SmallestEigenpair(const Eigen::Matrix3d& mat, double* eigenvalue, Eigen::Vector3d* vector) {
+  double scale = mat.cwiseAbs().maxCoeff();
+  if (scale <= std::numeric_limits<double>::min()) scale = 1.0;
+  Eigen::Matrix3d m = mat * (1.0 / scale);
+  // x^3 - c2 x^2 + c1 x - c0, the coefficients as pcl::computeRoots forms them.
+  const double c0 = m(0, 0) * m(1, 1) * m(2, 2) + 2.0 * m(0, 1) * m(0, 2) * m(1, 2) -
+                    m(0, 0) * m(1, 2) * m(1, 2) - m(1, 1) * m(0, 2) * m(0, 2) -
+                    m(2, 2) * m(0, 1) * m(0, 1);
+  const double c1 = m(0, 0) * m(1, 1) - m(0, 1) * m(0, 1) + m(0, 0) * m(2, 2) -
+                    m(0, 2) * m(0, 2) + m(1, 1) * m(2, 2) - m(1, 2) * m(1, 2);
+  const double c2 = m(0, 0) + m(1, 1) + m(2, 2);
+  double root = 0.0;
+  // PCL: |c0| < epsilon -> the smallest root is 0 (its quadratic branch); c0 < 0 (rounding
+  // of a singular matrix) clamps to 0 as PCL's "roots(0) <= 0" does.
+  if (c0 >= std::numeric_limits<double>::epsilon()) {
+    constexpr int kSteps = 12;
+    bool converged = false;
+    for (int step = 0; step < kSteps; ++step) {
+      const double p = ((root - c2) * root + c1) * root - c0;
+      const double dp = (3.0 * root - 2.0 * c2) * root + c1;
+      if (!(dp > 0.0)) break;
+      const double delta = -p / dp;
+      if (!(delta >= 0.0)) {  // rounding at the root (p >= 0): done
+        converged = true;
+        break;
+      }
+      root += delta;
+      // Quadratic convergence: what remains after a step of delta is ~delta^2 / gap.
+      if (delta <= 1e-12 * c2) {
+        converged = true;
+        break;
+      }
+    }
+    if (!converged) {
+      pcl::eigen33(mat, *eigenvalue, *vector);
+      return;
+    }
+  }
+  *eigenvalue = root * scale;
+  m.diagonal().array() -= root;
+  const Eigen::Vector3d r0 = m.row(0), r1 = m.row(1), r2 = m.row(2);
+  const Eigen::Vector3d cross[3] = {r0.cross(r1), r0.cross(r2), r1.cross(r2)};
+  int best = 0;
+  double best_sq = cross[0].squaredNorm();
+  for (int k = 1; k < 3; ++k) {
+    const double sq = cross[k].squaredNorm();
+    if (sq > best_sq) {
+      best_sq = sq;
+      best = k;
+    }
+  }
+  *vector = cross[best] * (1.0 / std::sqrt(best_sq));
+}
+
 class NormalsKernel {
  public:
   using Agg = Moments;
 
   NormalsKernel(const BallGrid& grid, const NormalOptions& options, NormalsResult* out)
-      : grid_(grid), options_(options), out_(out), cells_(grid.num_cells()) {
+      : grid_(grid), options_(options), out_(out), chunks_(grid.num_chunks()) {
+    // Each chunk's moments about its own lower corner (a few mm from its points).
     ForEachCell(grid, options.threads, [&](int, std::size_t c) {
-      const BallGrid::Cell& cell = grid.cell(c);
-      const Eigen::Vector3d o = Origin(static_cast<std::uint32_t>(c));
-      Moments m;
-      for (std::uint32_t j = cell.begin; j < cell.end; ++j) {
-        AddPoint(&m, grid.x()[j] - o.x(), grid.y()[j] - o.y(), grid.z()[j] - o.z());
+      for (std::uint32_t k = grid.cell(c).chunk_begin; k < grid.cell(c).chunk_end; ++k) {
+        const BallGrid::Chunk& chunk = grid.chunk(k);
+        const Eigen::Vector3d o = chunk.lo.cast<double>();
+        Moments m;
+        for (std::uint32_t j = chunk.begin; j < chunk.begin + chunk.count; ++j) {
+          AddPoint(&m, grid.x()[j] - o.x(), grid.y()[j] - o.y(), grid.z()[j] - o.z());
+        }
+        chunks_[k] = m;
       }
-      cells_[c] = m;
     });
   }
 
-  const Agg& CellAgg(std::uint32_t c) const { return cells_[c]; }
-  Agg Rebase(const Agg& a, std::uint32_t from, std::uint32_t to) const {
-    return Shift(a, Origin(from) - Origin(to));
+  Agg ChunkAgg(std::uint32_t k, std::uint32_t q) const {
+    return Shift(chunks_[k], grid_.chunk(k).lo.cast<double>() - Origin(q));
   }
   // Moments about origin o -> about o - d (each p - o becomes p - o + d).
   static Moments Shift(const Moments& a, const Eigen::Vector3d& d) {
@@ -74,6 +141,9 @@ class NormalsKernel {
   // lanes spilled to double every ~16 points). Reusing the d of the membership test saves
   // the subtractions and registers of another origin. Sums: n, d (3), d d^T (6).
   static constexpr int kSums = 10;
+  const float* CandidateCoords(int axis) const {
+    return axis == 0 ? grid_.x() : axis == 1 ? grid_.y() : grid_.z();
+  }
   [[gnu::always_inline]] void Accumulate(VecF* f, const BallLanes& b, std::uint32_t) const {
     const VecF dx = Keep(b.in, b.dx), dy = Keep(b.in, b.dy), dz = Keep(b.in, b.dz);
     f[0] += Keep(b.in, Splat(1.f));
@@ -127,7 +197,7 @@ class NormalsKernel {
     cov(2, 1) = cov(1, 2);
     double eigenvalue = 0.0;
     Eigen::Vector3d eigenvector;
-    pcl::eigen33(cov, eigenvalue, eigenvector);  // smallest eigenvalue and its vector
+    SmallestEigenpair(cov, &eigenvalue, &eigenvector);
     const double trace = cov(0, 0) + cov(1, 1) + cov(2, 2);
     Vec3f n = eigenvector.cast<float>();
     // pcl::flipNormalTowardsViewpoint: flip when (vp - p) . n < 0, in float as PCL.
@@ -156,7 +226,7 @@ class NormalsKernel {
   const BallGrid& grid_;
   const NormalOptions& options_;
   NormalsResult* out_;
-  std::vector<Moments> cells_;
+  std::vector<Moments> chunks_;
 };
 
 }  // namespace

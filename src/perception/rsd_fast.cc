@@ -120,8 +120,8 @@ class RsdKernel {
       const std::uint32_t begin = ranges[r], end = ranges[r + 1];
       const VecI vend = SplatI(static_cast<std::int32_t>(end));
       for (std::uint32_t j = begin; j < end; j += kLanes) {
-        const BallLanes t = TestBall(grid_, j, vend, qx, qy, qz, r2);
         const VecI index = SplatI(static_cast<std::int32_t>(j)) + Iota();
+        const BallLanes t = TestBall(grid_, j, index < vend, qx, qy, qz, r2);
         // PCL skips the first (nearest) result, the point itself.
         const VecI in = t.in & (index != self);
         b.any |= in;

@@ -55,6 +55,7 @@ inline VecF Abs(VecF v) {
   return reinterpret_cast<VecF>(reinterpret_cast<VecI>(v) & SplatI(0x7fffffff));
 }
 inline VecF Max(VecF a, VecF b) { return a > b ? a : b; }
+inline VecF Min(VecF a, VecF b) { return a < b ? a : b; }
 // Bit l set when lane l of the mask is set.
 inline unsigned MoveMask(VecI mask) {
 #if defined(__AVX512F__)
@@ -70,29 +71,61 @@ inline unsigned MoveMask(VecI mask) {
   return bits;
 #endif
 }
-// Sum of the lanes, pairwise in a fixed order.
-inline double SumLanes(VecD v) {
-  double s[kLanes];
-  for (int l = 0; l < kLanes; ++l) s[l] = v[l];
-  for (int width = kLanes / 2; width > 0; width /= 2) {
-    for (int l = 0; l < width; ++l) s[l] += s[l + width];
-  }
-  return s[0];
+// Writes base + l for every set bit l of mask, in increasing order, to out[0..) and returns
+// how many; out must have kLanes writable slots. AVX-512: one register compress and a full
+// store (no branch per bit; the memory form of vpcompressd is slow on AMD Zen 4/5).
+inline unsigned CompressIndices(unsigned mask, std::uint32_t base, std::uint32_t* out) {
+#if defined(__AVX512F__)
+  const __m512i index = _mm512_add_epi32(
+      _mm512_set1_epi32(static_cast<int>(base)),
+      _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0));
+  _mm512_storeu_si512(out, _mm512_maskz_compress_epi32(static_cast<__mmask16>(mask), index));
+  return static_cast<unsigned>(__builtin_popcount(mask));
+#else
+  unsigned n = 0;
+  for (; mask != 0; mask &= mask - 1) out[n++] = base + static_cast<std::uint32_t>(__builtin_ctz(mask));
+  return n;
+#endif
 }
 
-// N running sums per lane: float for the inner loops, spilled into double lanes every few
-// points so float rounding stays bounded (a horizontal sum per spill cost as much as the
-// ball tests themselves).
-template <int N>
-struct LaneSums {
-  VecF f[N];
-  VecD d[N];
-  void Spill() {
-    for (int k = 0; k < N; ++k) {
-      d[k] += __builtin_convertvector(f[k], VecD);
-      f[k] = VecF{};
-    }
-  }
-};
+// Writes values[l] for every set bit l of mask, in increasing order, to out[0..) and returns
+// how many; values has kLanes readable slots, out kLanes writable ones.
+inline unsigned CompressValues(unsigned mask, const std::uint32_t* values, std::uint32_t* out) {
+#if defined(__AVX512F__)
+  const __m512i v = _mm512_loadu_si512(values);
+  _mm512_storeu_si512(out, _mm512_maskz_compress_epi32(static_cast<__mmask16>(mask), v));
+  return static_cast<unsigned>(__builtin_popcount(mask));
+#else
+  unsigned n = 0;
+  for (; mask != 0; mask &= mask - 1) out[n++] = values[__builtin_ctz(mask)];
+  return n;
+#endif
+}
+
+// Sum of the lanes, pairwise in a fixed order: lane l += lane l + width for width = kLanes/2,
+// kLanes/4, ..., 1, as whole half-vector adds (a scalar loop through the stack was ~5 % of
+// the normals kernel).
+// (Only the widths up to kLanes doubles are declared: wider vector types in a narrower
+// instruction set trigger GCC's ABI warnings.)
+using VecD2 = double __attribute__((vector_size(16)));
+using VecD4 = double __attribute__((vector_size(32)));
+template <class Half, class V>
+inline Half AddHalves(V v) {  // lane l + lane l + width, as one vector add
+  Half lo, hi;
+  std::memcpy(&lo, &v, sizeof lo);
+  std::memcpy(&hi, reinterpret_cast<const char*>(&v) + sizeof lo, sizeof hi);
+  return lo + hi;
+}
+inline double PairwiseSum(VecD2 v) { return v[0] + v[1]; }
+inline double PairwiseSum(VecD4 v) { return PairwiseSum(AddHalves<VecD2>(v)); }
+#if defined(__AVX2__) || defined(__AVX512F__)
+using VecD8 = double __attribute__((vector_size(64)));
+inline double PairwiseSum(VecD8 v) { return PairwiseSum(AddHalves<VecD4>(v)); }
+#endif
+#if defined(__AVX512F__)
+using VecD16 = double __attribute__((vector_size(128)));
+inline double PairwiseSum(VecD16 v) { return PairwiseSum(AddHalves<VecD8>(v)); }
+#endif
+inline double SumLanes(VecD v) { return PairwiseSum(v); }
 
 }  // namespace ironkit::IRONKIT_SIMD_NS

@@ -25,7 +25,9 @@ class WildKernel {
              std::vector<float>* out, std::vector<int>* counts)
       : grid_(grid), options_(options), out_(out), counts_(counts), order_(grid.order()),
         nx_(grid.num_points() + BallGrid::kPadding), ny_(grid.num_points() + BallGrid::kPadding),
-        nz_(grid.num_points() + BallGrid::kPadding), w_(grid.num_points() + BallGrid::kPadding), cells_(grid.num_cells()) {
+        nz_(grid.num_points() + BallGrid::kPadding), w_(grid.num_points() + BallGrid::kPadding),
+        chunks_(grid.num_chunks()) {
+    for (auto& c : coords_) c.assign(grid.num_points() + BallGrid::kPadding, 0.f);
     // Normals in grid order (SoA); a NaN normal becomes weight 0 and a zero vector.
     for (std::size_t k = 0; k < grid.num_points(); ++k) {
       const Vec3f& n = normals[order_[k]];
@@ -34,16 +36,25 @@ class WildKernel {
       ny_[k] = ok ? n.y() : 0.f;
       nz_[k] = ok ? n.z() : 0.f;
       w_[k] = ok ? 1.f : 0.f;
+      // A point without a normal is never a neighbour here: at +inf no ball holds it, so
+      // the single-point test counts finite normals without loading their weights.
+      constexpr float kFar = std::numeric_limits<float>::infinity();
+      for (int a = 0; a < 3; ++a) {
+        const float* from = a == 0 ? grid.x() : a == 1 ? grid.y() : grid.z();
+        coords_[a][k] = ok ? from[k] : kFar;
+      }
     }
     ForEachCell(grid, options.threads, [&](int, std::size_t c) {
-      NormalSum s;
-      for (std::uint32_t j = grid.cell(c).begin; j < grid.cell(c).end; ++j) AddPoint(&s, j);
-      cells_[c] = s;
+      for (std::uint32_t k = grid.cell(c).chunk_begin; k < grid.cell(c).chunk_end; ++k) {
+        NormalSum s;
+        const BallGrid::Chunk& chunk = grid.chunk(k);
+        for (std::uint32_t j = chunk.begin; j < chunk.begin + chunk.count; ++j) AddPoint(&s, j);
+        chunks_[k] = s;
+      }
     });
   }
 
-  const Agg& CellAgg(std::uint32_t c) const { return cells_[c]; }
-  const Agg& Rebase(const Agg& a, std::uint32_t, std::uint32_t) const { return a; }
+  const Agg& ChunkAgg(std::uint32_t k, std::uint32_t) const { return chunks_[k]; }
   void Add(Agg* a, const Agg& b) const {
     a->k += b.k;
     a->x += b.x;
@@ -51,11 +62,12 @@ class WildKernel {
     a->z += b.z;
   }
   static constexpr int kSums = 4;  // normal sum (3), finite normals counted
+  const float* CandidateCoords(int axis) const { return coords_[axis].data(); }
   [[gnu::always_inline]] void Accumulate(VecF* f, const BallLanes& b, std::uint32_t j) const {
     f[0] += Keep(b.in, Load(nx_.data() + j));
     f[1] += Keep(b.in, Load(ny_.data() + j));
     f[2] += Keep(b.in, Load(nz_.data() + j));
-    f[3] += Keep(b.in, Load(w_.data() + j));
+    f[3] += Keep(b.in, Splat(1.f));  // in only where the normal is finite (coords_)
   }
   void AddSingles(Agg* a, const double* s, float, float, float, std::uint32_t) const {
     a->x += s[0];
@@ -86,7 +98,8 @@ class WildKernel {
   const std::vector<std::uint32_t>& order_;
   // Normal and weight (1 finite, 0 NaN) in grid order, padded like BallGrid::x().
   std::vector<float> nx_, ny_, nz_, w_;
-  std::vector<NormalSum> cells_;
+  std::vector<NormalSum> chunks_;
+  std::vector<float> coords_[3];  // grid coordinates, +inf where the normal is NaN
 };
 
 }  // namespace
