@@ -72,6 +72,50 @@ TEST(BallGrid, OrderIsAPermutationAndCellsPartitionIt) {
   EXPECT_EQ(next, points.size());
 }
 
+TEST(BallGrid, ChunksSplitEachCellIntoCompactPiecesOfAtMost16Points) {
+  // The kernels' unit (ball_sums.h): a cell of n points is ceil(n / 16) chunks of nearly
+  // equal size, consecutive in sorted order, each with the tight bounds of its points; the
+  // cell's points run in Morton order of a 4x4x4 sub-grid, so on a dense plane a chunk
+  // covers about its share of the cell, not the whole cell.
+  const auto points = testing::Plane(120, 0.001);  // 14,400 points, 12 cm square
+  const BallGrid grid(points, 0.02, 2);              // 1 cm cells of ~100 points
+  std::size_t chunks = 0;
+  double chunk_area = 0.0, cell_area = 0.0;
+  for (std::size_t c = 0; c < grid.num_cells(); ++c) {
+    const BallGrid::Cell& cell = grid.cell(c);
+    const std::uint32_t n = cell.end - cell.begin, m = cell.chunk_end - cell.chunk_begin;
+    ASSERT_EQ(m, (n + BallGrid::kChunkPoints - 1) / BallGrid::kChunkPoints) << "cell " << c;
+    std::uint32_t next = cell.begin;
+    for (std::uint32_t k = cell.chunk_begin; k < cell.chunk_end; ++k) {
+      const BallGrid::Chunk& chunk = grid.chunk(k);
+      ASSERT_EQ(chunk.begin, next);
+      ASSERT_GE(chunk.count, n / m);
+      ASSERT_LE(chunk.count, (n + m - 1) / m);
+      Vec3f lo = Vec3f::Constant(1e9f), hi = Vec3f::Constant(-1e9f);
+      for (std::uint32_t j = chunk.begin; j < chunk.begin + chunk.count; ++j) {
+        const Vec3f p(grid.x()[j], grid.y()[j], grid.z()[j]);
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      ASSERT_EQ(chunk.lo, lo);
+      ASSERT_EQ(chunk.hi, hi);
+      if (n >= 64) {
+        chunk_area += (hi.x() - lo.x()) * (hi.y() - lo.y());
+        ++chunks;
+      }
+      next += chunk.count;
+    }
+    ASSERT_EQ(next, cell.end);
+    if (n >= 64) cell_area += (cell.hi.x() - cell.lo.x()) * (cell.hi.y() - cell.lo.y());
+  }
+  EXPECT_EQ(grid.num_chunks(), grid.cell(grid.num_cells() - 1).chunk_end);
+  ASSERT_GT(chunks, 0u);
+  // Compact: together the chunks' boxes cover little more than the cells' area (1.64x here:
+  // Morton runs of 2.5 mm sub-cells on a 1 mm lattice); chunks of an unsorted cell would
+  // each span most of it, ~7x (7 chunks a cell).
+  EXPECT_LT(chunk_area, 2.5 * cell_area);
+}
+
 TEST(BallGrid, RejectsBadRadiusAndNonFinitePoints) {
   const std::vector<Vec3f> points = {Vec3f(0, 0, 0)};
   EXPECT_THROW(BallGrid(points, 0.0), Error);

@@ -148,7 +148,7 @@ void SumOverBalls(const BallGrid& grid, int threads, Kernel& kernel) {
   constexpr std::size_t W = kLanes;
   constexpr int kSteps = static_cast<int>(BallGrid::kChunkPoints) / kLanes;  // lane groups per chunk
   static_assert(kSteps >= 1 && kSteps * kLanes == static_cast<int>(BallGrid::kChunkPoints));
-  struct Scratch {
+  struct alignas(64) Scratch {  // one per thread, on cache lines of its own
     std::vector<std::uint32_t> rows, full, band;
     std::vector<Agg> band_aggs;             // per band chunk, rebased to the query cell
     std::vector<std::uint32_t> begin, count;  // per band chunk

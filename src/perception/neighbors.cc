@@ -132,15 +132,21 @@ BallGrid::BallGrid(const std::vector<Vec3f>& points, double radius, int cells_pe
     sub[i] = static_cast<std::uint8_t>(bit(sx, 0) | bit(sy, 0) << 1 | bit(sz, 0) << 2 |
                                        bit(sx, 1) << 3 | bit(sy, 1) << 4 | bit(sz, 1) << 5);
   }
-  std::vector<std::uint32_t> by_sub(n);
-  {
-    std::uint32_t start[65] = {0};
-    for (std::size_t i = 0; i < n; ++i) ++start[sub[i] + 1];
-    for (int k = 0; k < 64; ++k) start[k + 1] += start[k];
-    for (std::size_t i = 0; i < n; ++i) by_sub[start[sub[i]]++] = static_cast<std::uint32_t>(i);
-  }
+  // By (iz, sub-cell): one counting pass over iz * 64 + sub when that table is small (the
+  // usual case), else two stable passes.
   std::vector<std::uint32_t> by_z(n);
-  {
+  if (static_cast<std::size_t>(nz_) * 64 <= (std::size_t{1} << 20)) {
+    std::vector<std::uint32_t> start(static_cast<std::size_t>(nz_) * 64 + 1, 0);
+    const auto key = [&](std::size_t i) { return static_cast<std::size_t>(iz[i]) * 64 + sub[i]; };
+    for (std::size_t i = 0; i < n; ++i) ++start[key(i) + 1];
+    for (std::size_t k = 0; k + 1 < start.size(); ++k) start[k + 1] += start[k];
+    for (std::size_t i = 0; i < n; ++i) by_z[start[key(i)]++] = static_cast<std::uint32_t>(i);
+  } else {
+    std::vector<std::uint32_t> by_sub(n);
+    std::uint32_t sub_start[65] = {0};
+    for (std::size_t i = 0; i < n; ++i) ++sub_start[sub[i] + 1];
+    for (int k = 0; k < 64; ++k) sub_start[k + 1] += sub_start[k];
+    for (std::size_t i = 0; i < n; ++i) by_sub[sub_start[sub[i]]++] = static_cast<std::uint32_t>(i);
     std::vector<std::uint32_t> start(static_cast<std::size_t>(nz_) + 1, 0);
     for (std::size_t i = 0; i < n; ++i) ++start[iz[i] + 1];
     for (int k = 0; k < nz_; ++k) start[k + 1] += start[k];
