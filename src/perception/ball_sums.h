@@ -57,8 +57,11 @@ template <class Kernel>
   for (int k = 0; k < N; ++k) acc[k] = VecF{};
   for (std::uint32_t t = 0; t < n; ++t) {
     const std::uint32_t j0 = begin[t];
-    const VecI size = SplatI(static_cast<std::int32_t>(count[t]));
-    for (int step = 0; step < kSteps; ++step) {
+    const auto n_chunk = static_cast<std::int32_t>(count[t]);
+    const VecI size = SplatI(n_chunk);
+    // AVX-512: exactly one step. Narrower kernels stop after the chunk's last point (a
+    // fixed 16 / kLanes steps made the AVX2 and SSE2 kernels slower than whole cells).
+    for (int step = 0; step < kSteps && (step == 0 || step * kLanes < n_chunk); ++step) {
       const std::uint32_t j = j0 + static_cast<std::uint32_t>(step * kLanes);
       const VecI valid = SplatI(step * kLanes) + Iota() < size;
       kernel.Accumulate(acc, TestBall(x, y, z, j, valid, q[0], q[1], q[2], r2), j);

@@ -2,14 +2,15 @@
 // (normals, WiLD). Why not a kd-tree: the PCL way spends ~2/3 of its time sorting
 // radius-search results and most of the rest walking the tree, although normals and WiLD
 // only need SUMS over the ball. Here points are bucketed into cubic cells of a fraction of
-// the radius; a kernel keeps per-cell aggregates (count, sums) and, for the points of one
-// query cell, adds whole cells that lie inside every ball of that cell once, cells inside
-// the ball of one point as one aggregate, and tests single points only in the cells the
-// sphere cuts. The membership test of a single point is bit-for-bit the one FLANN's
-// kd-tree uses inside pcl::search::KdTree::radiusSearch (float squared distance summed
-// x, y, z in that order, strictly less than float(r * r)), and whole cells are taken or
-// skipped only with a safety margin far larger than float rounding, so the neighbourhoods
-// are exactly the kd-tree's. No sorting of neighbours, no atomics: every point's sum runs
+// the radius, and each cell into chunks of at most 16 points (Chunk); a kernel keeps
+// per-chunk aggregates (count, sums) and, for the points of one query cell, adds the chunks
+// of cells that lie inside every ball of that cell once, chunks inside the ball of one
+// point as one aggregate, and tests single points only in the chunks the sphere cuts. The
+// membership test of a single point is bit-for-bit the one FLANN's kd-tree uses inside
+// pcl::search::KdTree::radiusSearch (float squared distance summed x, y, z in that order,
+// strictly less than float(r * r)), and whole cells and chunks are taken or skipped only
+// with a safety margin far larger than float rounding, so the neighbourhoods are exactly
+// the kd-tree's. No sorting of neighbours, no atomics: every point's sum runs
 // in a fixed order, so results do not depend on the thread count.
 #pragma once
 
