@@ -169,64 +169,32 @@ std::string NormalsKey(const PerceptionOptions& options) {
   return j.dump();
 }
 
-}  // namespace
-
-PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& options_in, PerceptionMemo* memo) {
-  options_in.Check();
-  PerceptionOptions options = options_in;
-  const int threads = ResolveThreads(options.threads);
-  options.normals.threads = options.normals.threads > 0 ? options.normals.threads : threads;
-  options.wild.threads = options.wild.threads > 0 ? options.wild.threads : threads;
-  options.rsd.threads = options.rsd.threads > 0 ? options.rsd.threads : threads;
-  const DetectorInfo& detector = *FindDetector(options.detector);
-
-  PerceptionResult result;
-  result.detector = options.detector;
-  StageClock clock(result);
-  IRONKIT_CHECK(!scan.points.empty(), "scan '", scan.source, "' has no points");
-
-  // 1-2. The scene: up axis, board plane and garment (or the memo's, from the same options).
-  if (memo && memo->scan != &scan) *memo = PerceptionMemo{};
-  const std::string scene_key = memo ? SceneKey(options) : std::string();
-  bool found = false;
-  if (memo && memo->scan == &scan && memo->scene_key == scene_key) {
-    result = memo->scene;
-    result.detector = options.detector;
-    found = memo->scene_found;
-    clock.Reused(result.timings_s);
-  } else {
-    found = FindScene(scan, options, result, clock);
-    if (memo) *memo = PerceptionMemo{&scan, scene_key, found, result, "", {}, 0.0};
-  }
-  if (!found) {
-    clock.Finish();
-    return result;
-  }
-  const Eigen::Isometry3d board_from_scan = result.grid.board_from_scan;
-
-  // 3. Per-point detectors: normals (when they read them) and the descriptor, on the garment
-  // in the board frame. Top-view detectors read the height map: the projected heights.
-  if (!detector.IsTopView()) {
-    NormalsResult normals;
-    if (detector.needs_normals) {
-      const std::string normals_key = memo ? NormalsKey(options) : std::string();
-      if (memo && memo->normals_key == normals_key) {
-        normals = memo->normals;
-        clock.Reused("normals", memo->normals_s);
-      } else {
-        normals = EstimateNormals(result.garment_board, options.normals);
-        const double seconds = clock.Stage("normals");
-        if (memo) memo->normals_key = normals_key, memo->normals = normals, memo->normals_s = seconds;
-      }
-      result.garment_normals = normals.normals;
+// 3. Per-point detectors: normals (when they read them) and the descriptor, on the garment in
+// the board frame. Top-view detectors read the height map instead (stage 4).
+void DescribePoints(const DetectorInfo& detector, const PerceptionOptions& options, PerceptionMemo* memo,
+                    PerceptionResult& result, StageClock& clock) {
+  NormalsResult normals;
+  if (detector.needs_normals) {
+    const std::string normals_key = memo ? NormalsKey(options) : std::string();
+    if (memo && memo->normals_key == normals_key) {
+      normals = memo->normals;
+      clock.Reused("normals", memo->normals_s);
+    } else {
+      normals = EstimateNormals(result.garment_board, options.normals);
+      const double seconds = clock.Stage("normals");
+      if (memo) memo->normals_key = normals_key, memo->normals = normals, memo->normals_s = seconds;
     }
-    result.descriptor = detector.per_point(DetectorInput{result.garment_board, normals, options});
-    IRONKIT_CHECK(result.descriptor.size() == result.garment_board.size(), "detector '", detector.name,
-                  "' returned ", result.descriptor.size(), " values for ", result.garment_board.size(), " points");
-    clock.Stage("descriptor");
+    result.garment_normals = normals.normals;
   }
+  result.descriptor = detector.per_point(DetectorInput{result.garment_board, normals, options});
+  IRONKIT_CHECK(result.descriptor.size() == result.garment_board.size(), "detector '", detector.name,
+                "' returned ", result.descriptor.size(), " values for ", result.garment_board.size(), " points");
+  clock.Stage("descriptor");
+}
 
-  // 4. Projection to the top-view image (a top-view detector's values are the heights).
+// 4. Projection to the top-view image (a top-view detector's values are the heights).
+Projection ProjectGarment(const DetectorInfo& detector, const PerceptionOptions& options, PerceptionResult& result,
+                          StageClock& clock) {
   std::vector<float> board_heights;
   if (detector.IsTopView()) {
     board_heights.reserve(result.garment_board.size());
@@ -237,18 +205,23 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   for (const Vec3f& p : result.garment_board)
     if (p.z() >= options.projection.min_height) on_board.push_back(p);
   ImageGrid grid = MakeGrid(on_board.empty() ? result.garment_board : on_board, options.projection.pixel_size);
-  grid.board_from_scan = board_from_scan;
-  const Projection projection =
+  grid.board_from_scan = result.grid.board_from_scan;
+  Projection projection =
       ProjectToImage(result.garment_board, detector.IsTopView() ? board_heights : result.descriptor, grid, options.projection);
   result.grid = grid;
   result.descriptor_image = projection.values;
   result.mask = projection.mask;
   result.garment_pixel = projection.pixel_of;
   clock.Stage("projection");
+  return projection;
+}
 
-  // 5. Mask closing and normalisation, the detector's image or region, then the one set of
-  // blob gates (perception/region.h WrinkleRegion: band, minimum blob area, relief, edge band,
-  // fold test).
+// 5. Mask closing and normalisation, the detector's image or region, then the one set of blob
+// gates (perception/region.h: band, minimum blob area, relief, edge band, fold test); the
+// region's results and the wrinkleness (paper eq. 8) into result.
+Region FindWrinkleRegion(const DetectorInfo& detector, const PerceptionOptions& options, const Projection& projection,
+                         PerceptionResult& result, StageClock& clock) {
+  const ImageGrid& grid = result.grid;
   Region region = PrepareRegion(projection.values, projection.mask, options.region);
   // A top-view detector's own stage is its work: timed as "detector_region" (with the relief,
   // its input for "height"), which the evaluation counts as its time.
@@ -319,15 +292,20 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   result.wrinkleness_points = projected;
   result.wrinkleness = projected ? static_cast<double>(flagged) / static_cast<double>(projected) : 0.0;
   clock.Stage(detector.IsTopView() ? "region_blobs" : "region");
+  return region;
+}
 
-  // 6. Skeleton and path of the largest blob.
+// 6. Skeleton and path of the largest blob, back in 3D (board, scan and robot frames).
+void PlanPath(const PerceptionOptions& options, const Projection& projection, const Region& region,
+              PerceptionResult& result, StageClock& clock) {
+  const ImageGrid& grid = result.grid;
+  const Eigen::Isometry3d board_from_scan = grid.board_from_scan;
   if (result.wrinkle_pixels == 0) {
     result.status = PerceptionStatus::kNoWrinkles;
     result.message = "no wrinkle region passed the thresholds and the minimum area";
     result.skeleton = cv::Mat::zeros(region.region.size(), CV_8U);
     clock.Stage("path");
-    clock.Finish();
-    return result;
+    return;
   }
   const SkeletonPath path = ComputeIroningPath(region.largest_blob, region.inner_mask, options.path);
   result.skeleton = path.skeleton;
@@ -349,6 +327,45 @@ PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& option
   result.has_robot_frame = options.robot_from_scan.has_value();
   result.status = result.path_pixels.empty() ? PerceptionStatus::kNoWrinkles : PerceptionStatus::kOk;
   clock.Stage("path");
+}
+
+}  // namespace
+
+PerceptionResult RunPerception(const Scan& scan, const PerceptionOptions& options_in, PerceptionMemo* memo) {
+  options_in.Check();
+  PerceptionOptions options = options_in;
+  const int threads = ResolveThreads(options.threads);
+  options.normals.threads = options.normals.threads > 0 ? options.normals.threads : threads;
+  options.wild.threads = options.wild.threads > 0 ? options.wild.threads : threads;
+  options.rsd.threads = options.rsd.threads > 0 ? options.rsd.threads : threads;
+  const DetectorInfo& detector = *FindDetector(options.detector);
+
+  PerceptionResult result;
+  result.detector = options.detector;
+  StageClock clock(result);
+  IRONKIT_CHECK(!scan.points.empty(), "scan '", scan.source, "' has no points");
+
+  // 1-2. The scene: up axis, board plane and garment (or the memo's, from the same options).
+  if (memo && memo->scan != &scan) *memo = PerceptionMemo{};
+  const std::string scene_key = memo ? SceneKey(options) : std::string();
+  bool found = false;
+  if (memo && memo->scan == &scan && memo->scene_key == scene_key) {
+    result = memo->scene;
+    result.detector = options.detector;
+    found = memo->scene_found;
+    clock.Reused(result.timings_s);
+  } else {
+    found = FindScene(scan, options, result, clock);
+    if (memo) *memo = PerceptionMemo{&scan, scene_key, found, result, "", {}, 0.0};
+  }
+  if (!found) {
+    clock.Finish();
+    return result;
+  }
+  if (!detector.IsTopView()) DescribePoints(detector, options, memo, result, clock);
+  const Projection projection = ProjectGarment(detector, options, result, clock);
+  const Region region = FindWrinkleRegion(detector, options, projection, result, clock);
+  PlanPath(options, projection, region, result, clock);
   clock.Finish();
   return result;
 }
