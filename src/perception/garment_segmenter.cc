@@ -71,12 +71,14 @@ SceneSegmentation SegmentScene(const std::vector<Vec3f>& points_board, const std
       }
     }
   }
-  // The cloth hanging over the board's edge, by geometry, where colour could not grow it (the
-  // depth-only segmenter). On every scan it helped the household tuning split (seed 1: IoU
-  // >= 0.9 on 11 -> 12 of 12) but added the board's side to paper10's garments (garment IoU
-  // 99.77 -> 97.33 %).
+  // The cloth hanging over the board's edge, by geometry, where colour could not grow it: the
+  // depth-only segmenter's garment, and a colour garment whose mixed clusters were split by
+  // height (split_mixed_clusters: its colour clusters no longer describe it). On every scan it
+  // helped the household tuning split (seed 1: IoU >= 0.9 on 11 -> 12 of 12) but added the
+  // board's side to paper10's garments (garment IoU 99.77 -> 97.33 %).
   SegmentationResult& seg = out.segmentation;
-  if (out.segmenter == Segmenter::kDepthOnly && options.overhang_by_geometry && !seg.garment.empty()) {
+  const bool found_by_height = out.segmenter == Segmenter::kDepthOnly || seg.by_height;
+  if (found_by_height && !paper && options.overhang_by_geometry && !seg.garment.empty()) {
     GeometricOverhangOptions overhang;
     overhang.depth = options.overhang_depth;
     overhang.tall_height = max_garment_height;

@@ -7,7 +7,8 @@
 //                          colour; and the colour segmenter's fallback when no colour cluster
 //                          stands proud, SegmentationOptions::height_fallback).
 // The choice is made once, here, from the evidence (colour present, the options, what stood
-// proud) and recorded (result.json "segmenter"); "found without colour" is decided here only.
+// proud) and recorded (result.json "segmenter"); "found by height" (which grows the overhang by
+// geometry) is decided here only.
 #pragma once
 
 #include <cstdint>

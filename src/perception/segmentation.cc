@@ -418,17 +418,11 @@ std::vector<int> ClusterLevels(const std::vector<Vec3f>& points_board, const std
 // candidates: the feature rows and k-means (0.15 s), the Euclidean cleanup (0.3 s, run again
 // after the overhang growth) and the hole filling scale with the candidates, and every
 // candidate must be looked at once. Normals + WiLD take the other half there.
-SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const std::vector<Rgb>& colors,
-                                  const std::vector<std::uint32_t>& candidates,
-                                  const SegmentationOptions& options) {
-  options.Check();
-  IRONKIT_CHECK(colors.size() == points_board.size(), "segmentation needs one colour per point (got ",
-                colors.size(), " colours for ", points_board.size(), " points)");
-  SegmentationResult result;
-  result.candidates = candidates.size();
-  if (candidates.size() < static_cast<std::size_t>(std::max(options.clusters, options.min_cluster_size)))
-    return result;
+namespace {
 
+// The k-means feature rows of the candidates (see SegmentationOptions::features).
+Eigen::MatrixXd KMeansFeatures(const std::vector<Vec3f>& points_board, const std::vector<Rgb>& colors,
+                               const std::vector<std::uint32_t>& candidates, const SegmentationOptions& options) {
   const bool paper = options.features == SegmentationOptions::Features::kPaper;
   const int hue_cols = (options.hue_as_circle || !paper) ? 2 : 1;
   const int spatial_cols = paper ? 3 : 1;
@@ -463,6 +457,280 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
     else f(row, c++) = 0.0;  // saturation is already the cone radius
     f(row, c++) = options.colour_weight * hsv[2];
   }
+  return f;
+}
+
+// Per-cluster centroids and sizes (metric board coordinates).
+struct ClusterStats {
+  std::vector<Eigen::Vector3d> centroid;
+  std::vector<std::size_t> count;
+  Eigen::Vector3d all;  // centroid of all candidates
+};
+
+// Per-cluster centroids and sizes in metric board coordinates, and the candidates' centroid.
+ClusterStats MeasureClusters(const std::vector<Vec3f>& points_board, const std::vector<std::uint32_t>& candidates,
+                             const std::vector<int>& labels, int clusters) {
+  ClusterStats stats{std::vector<Eigen::Vector3d>(clusters, Eigen::Vector3d::Zero()),
+                     std::vector<std::size_t>(clusters, 0), Eigen::Vector3d::Zero()};
+  for (std::size_t r = 0; r < candidates.size(); ++r) {
+    const Eigen::Vector3d p = points_board[candidates[r]].cast<double>();
+    stats.centroid[labels[r]] += p;
+    ++stats.count[labels[r]];
+    stats.all += p;
+  }
+  stats.all /= static_cast<double>(candidates.size());
+  for (int c = 0; c < clusters; ++c)
+    if (stats.count[c] > 0) stats.centroid[c] /= static_cast<double>(stats.count[c]);
+  return stats;
+}
+
+// The garment cluster by the paper's rules (kProudOfCover: the largest, refined by
+// ProudOfCoverClusters).
+int GarmentClusterByRule(const ClusterStats& stats, SegmentationOptions::GarmentRule rule) {
+  using GarmentRule = SegmentationOptions::GarmentRule;
+  int garment = -1;
+  double best = 0;
+  for (std::size_t c = 0; c < stats.count.size(); ++c) {
+    if (stats.count[c] == 0) continue;
+    double score = 0;
+    switch (rule) {
+      case GarmentRule::kHighestCentroid: score = stats.centroid[c].z(); break;
+      case GarmentRule::kCentralCentroid: score = -(stats.centroid[c] - stats.all).head<2>().norm(); break;
+      case GarmentRule::kSmallest: score = -static_cast<double>(stats.count[c]); break;
+      case GarmentRule::kProudOfCover: score = static_cast<double>(stats.count[c]); break;
+    }
+    if (garment < 0 || score > best) {
+      garment = static_cast<int>(c);
+      best = score;
+    }
+  }
+  return garment;
+}
+
+// Cloth standing well above the board is garment whatever its colour: the shaded flank of a
+// tall wrinkle clusters with a pale cover (dev household white towel on pale grey: 600 of its
+// 1,033 wrinkle points were cover, height JSI 0.51). Only what connects to the garment stays
+// (the Euclidean cleanup after it).
+void AddRaisedPoints(const std::vector<Vec3f>& points_board, const std::vector<std::uint32_t>& candidates,
+                     double min_height, std::vector<std::uint32_t>& members) {
+  std::vector<char> member(points_board.size(), 0);
+  for (std::uint32_t i : members) member[i] = 1;
+  for (std::uint32_t i : candidates)
+    if (!member[i] && points_board[i].z() >= min_height) members.push_back(i);
+  std::sort(members.begin(), members.end());
+}
+
+// The proud-of-cover rule: the clusters whose boundary levels (ClusterLevels) stand above the
+// cover's are garment; the largest of them is garment_cluster. Sets garment_clusters,
+// garment_lift, nothing_proud (then the highest cluster, with a warning).
+void ProudOfCoverClusters(const std::vector<Vec3f>& points_board, const std::vector<std::uint32_t>& candidates,
+                          const std::vector<int>& labels, const ClusterStats& stats, bool depth_only_split,
+                          const SegmentationOptions& options, SegmentationResult& result, int& garment) {
+  const std::vector<Eigen::Vector3d>& centroid = stats.centroid;
+  const std::vector<std::size_t>& count = stats.count;
+  std::vector<int> level = ClusterLevels(points_board, candidates, labels, options);
+  // Depth only: the split is already the geometric evidence (cells standing proud of the
+  // board's lower plane). A thin garment's rim is smoothed by the fusion, so the step along
+  // the boundary can stay under min_garment_thickness (0.54 mm measured on a 1.8 mm trouser
+  // leg of the household set) while the two sides' mean heights differ by the full
+  // thickness: then the mean lift decides, for a substantial proud side only.
+  if (depth_only_split && level[0] == level[1] && level[0] != kNoLevel &&
+      static_cast<double>(count[1]) >= options.min_cluster_share * static_cast<double>(candidates.size()) &&
+      centroid[1].z() - centroid[0].z() >= std::max(options.min_garment_thickness, options.depth_only_min_lift))
+    level[1] = level[0] + 1;
+  int lowest = 1 << 30;
+  for (int c = 0; c < options.clusters; ++c)
+    if (count[c] > 0 && level[c] != kNoLevel) lowest = std::min(lowest, level[c]);
+  std::size_t largest = 0;
+  double garment_sum = 0, cover_sum = 0, garment_n = 0, cover_n = 0;
+  for (int c = 0; c < options.clusters; ++c)
+    if (count[c] > 0 && level[c] == lowest) cover_sum += centroid[c].z() * count[c], cover_n += count[c];
+  const bool cover_known = cover_n > 0;
+  const double cover_height = cover_known ? cover_sum / cover_n : 0.0;
+  cover_sum = cover_n = 0;
+  for (int c = 0; c < options.clusters; ++c) {
+    if (count[c] == 0) continue;
+    const double h = centroid[c].z() * static_cast<double>(count[c]);
+    // A cluster without a measurable boundary (a sliver, an island) is judged by its mean
+    // height against the cover's.
+    const bool raised = level[c] != kNoLevel ? level[c] > lowest
+                                              : cover_known &&
+                                                    centroid[c].z() - cover_height >= options.min_garment_thickness;
+    if (raised) {
+      result.garment_clusters[c] = 1;
+      garment_sum += h, garment_n += static_cast<double>(count[c]);
+      if (count[c] > largest) largest = count[c], garment = c;
+    } else {
+      cover_sum += h, cover_n += static_cast<double>(count[c]);
+    }
+  }
+  if (garment_n > 0 && cover_n > 0) {
+    result.garment_lift = garment_sum / garment_n - cover_sum / cover_n;
+  } else {
+    // Nothing stands proud (a garment thinner than the threshold, or no garment): the
+    // highest centroid, as the paper's rule would, and say so.
+    garment = -1;
+    for (int c = 0; c < options.clusters; ++c)
+      if (count[c] > 0 && (garment < 0 || centroid[c].z() > centroid[garment].z())) garment = c;
+    result.garment_clusters.assign(options.clusters, 0);
+    result.garment_clusters[garment] = 1;
+    result.nothing_proud = true;
+    result.warnings.push_back("segmentation unsure: no colour cluster stands " +
+                              std::to_string(options.min_garment_thickness * 1000) +
+                              " mm proud of its neighbours; the highest cluster was taken as the garment");
+  }
+}
+
+// Colour clusters that mix garment and cover, split by height (SegmentationOptions::
+// split_mixed_clusters): per candidate 1 = garment, 0 = not; empty when no split was made.
+std::vector<int> SplitMixedClusters(const std::vector<Vec3f>& points_board, const std::vector<std::uint32_t>& candidates,
+                                    const std::vector<int>& labels, const std::vector<std::size_t>& count,
+                                    const SegmentationOptions& options, SegmentationResult& result) {
+  double lift = 0;
+  const std::vector<int> proud = ProudCellLabels(points_board, candidates, options.depth_only_min_lift, &lift);
+  if (lift > options.split_max_lift) return {};
+  std::vector<double> proud_share(options.clusters, 0.0);
+  for (std::size_t r = 0; r < candidates.size(); ++r) proud_share[labels[r]] += proud[r];
+  bool split = false;
+  std::vector<int> decided(options.clusters, -1);  // -1 = per point
+  std::vector<char> substantial(options.clusters, 0);
+  // A thin garment is not proud everywhere: its clusters' shares are relative to the most
+  // proud one (dev household: whole garment clusters 0.69-0.96, each scan's own within
+  // 10 %; mixed ones 0.43-0.67, cover 0.00-0.03).
+  double most_proud = 0;
+  for (int c = 0; c < options.clusters; ++c) {
+    if (count[c] == 0) continue;
+    proud_share[c] /= static_cast<double>(count[c]);
+    substantial[c] = static_cast<double>(count[c]) >= options.min_cluster_share * static_cast<double>(candidates.size());
+    if (substantial[c]) most_proud = std::max(most_proud, proud_share[c]);
+  }
+  const double whole = 0.8 * std::max(most_proud, 0.8);
+  for (int c = 0; c < options.clusters; ++c) {
+    if (!substantial[c]) continue;
+    if (proud_share[c] >= whole) decided[c] = 1;
+    else if (proud_share[c] <= 0.25) decided[c] = 0;
+    // A mixed cluster, or a whole cluster whose levels say the opposite of its heights.
+    if (decided[c] < 0 || decided[c] != (result.garment_clusters[c] ? 1 : 0)) split = true;
+    log::Debug("[perceive]   cluster " + std::to_string(c) + " proud share " + std::to_string(proud_share[c]));
+  }
+  // Only when the heights show a garment: a whole proud cluster or a mixed one (a bare
+  // board's clusters are all "cover" by height; that is no reason to relabel them).
+  bool proud_evidence = false;
+  for (int c = 0; c < options.clusters; ++c) proud_evidence |= substantial[c] && decided[c] != 0;
+  if (!split || !proud_evidence) return {};
+  std::vector<int> point_garment(candidates.size());
+  for (std::size_t r = 0; r < candidates.size(); ++r) {
+    const int d = decided[labels[r]];
+    point_garment[r] = d >= 0 ? d : proud[r];
+  }
+  result.nothing_proud = false;
+  result.by_height = true;  // the colour clusters no longer describe the garment
+  result.warnings.clear();
+  result.warnings.push_back("segmentation: colour clusters mix garment and cover; split by height "
+                            "(segmentation.split_mixed_clusters)");
+  return point_garment;
+}
+
+// Colour separation of the garment clusters from the rest (HSV cone, pooled std) into result.
+void MeasureColourSeparation(const std::vector<Rgb>& colors, const std::vector<std::uint32_t>& candidates,
+                             const std::vector<int>& labels, SegmentationResult& result) {
+  Eigen::Vector3d sum[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  Eigen::Vector3d sq[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  double cnt[2] = {0, 0};
+  for (std::size_t r = 0; r < candidates.size(); ++r) {
+    const Eigen::Vector3d c = HsvCone(colors[candidates[r]]);
+    const int g = result.garment_clusters[labels[r]] ? 0 : 1;
+    sum[g] += c;
+    sq[g] += c.cwiseProduct(c);
+    cnt[g] += 1;
+  }
+  if (cnt[0] > 0 && cnt[1] > 0) {
+    const Eigen::Vector3d m0 = sum[0] / cnt[0], m1 = sum[1] / cnt[1];
+    const double var0 = (sq[0] / cnt[0] - m0.cwiseProduct(m0)).sum();
+    const double var1 = (sq[1] / cnt[1] - m1.cwiseProduct(m1)).sum();
+    result.colour_distance = (m0 - m1).norm();
+    result.colour_separation = result.colour_distance / std::sqrt(std::max(1e-12, 0.5 * (var0 + var1)));
+  }
+}
+
+// The cloth hanging over the board's edges, by colour (SegmentationOptions::include_overhang):
+// points below the board near the garment, nearer a garment cluster's colour than any cover's,
+// connected to the garment.
+void GrowOverhangByColour(const std::vector<Vec3f>& points_board, const std::vector<Rgb>& colors,
+                          const std::vector<std::uint32_t>& candidates, const std::vector<int>& labels,
+                          const SegmentationOptions& options, SegmentationResult& result) {
+  // Colour centres (HSV cone) per cluster, then the colour-matching points below the board.
+  const auto cone = [&](std::uint32_t i) { return HsvCone(colors[i]); };
+  std::vector<Eigen::Vector3d> centre(options.clusters, Eigen::Vector3d::Zero());
+  std::vector<double> n(options.clusters, 0.0);
+  for (std::size_t r = 0; r < candidates.size(); ++r) {
+    centre[labels[r]] += cone(candidates[r]);
+    n[labels[r]] += 1;
+  }
+  for (int c = 0; c < options.clusters; ++c)
+    if (n[c] > 0) centre[c] /= n[c];
+  // Colour references are the clusters large enough to take a level: a sliver of the hanging
+  // cloth itself (just below the board, judged cover by its height) must not vote.
+  std::vector<char> reference(options.clusters, 0);
+  bool any_reference = false;
+  for (int c = 0; c < options.clusters; ++c)
+    any_reference |= (reference[c] = n[c] > 0 && n[c] >= options.min_cluster_share * double(candidates.size()));
+  if (!any_reference)
+    for (int c = 0; c < options.clusters; ++c) reference[c] = n[c] > 0;
+  std::vector<char> in_garment(points_board.size(), 0);
+  for (std::uint32_t i : result.garment) in_garment[i] = 1;
+  // Hanging cloth lies along the garment's edge: within 3 cm (top view) of the garment.
+  // Anything else below the board that matches a garment colour (a real table's side and
+  // what stands under it) is not: uc3m blanket01_3d grew from 43k to 247k of 273k points.
+  const Footprint near_garment = MakeFootprint(points_board, result.garment, 0.01, 0.03, /*square=*/true);
+  std::vector<std::uint32_t> grown = result.garment;
+  for (std::size_t i = 0; i < points_board.size(); ++i) {
+    // Below the board plane (the band just under it included, so the cloth turning down over
+    // the edge stays connected to the top), down to overhang_depth.
+    const float z = points_board[i].z();
+    if (in_garment[i] || z >= 0.0f || z < -options.overhang_depth) continue;
+    if (!near_garment.mask.empty() && !near_garment.Contains(points_board[i])) continue;
+    const Eigen::Vector3d c = cone(static_cast<std::uint32_t>(i));
+    // Strictly nearer a garment colour than any cover colour (a tie is no evidence).
+    double to_garment = std::numeric_limits<double>::infinity(), to_cover = to_garment;
+    for (int k = 0; k < options.clusters; ++k) {
+      if (!reference[k]) continue;
+      double& d = result.garment_clusters[k] ? to_garment : to_cover;
+      d = std::min(d, (c - centre[k]).squaredNorm());
+    }
+    // The margin: two clusters of one colour (a depth-only scan's grey) have centres that
+    // differ by the rounding of their sums, which must not decide (a synthetic grey board
+    // tilted 1 mm/m lost the whole low half of its cover to the garment).
+    if (to_garment + 1e-6 < to_cover) grown.push_back(static_cast<std::uint32_t>(i));
+  }
+  if (grown.size() > result.garment.size()) {
+    std::sort(grown.begin(), grown.end());
+    std::vector<std::uint32_t> with_overhang =
+        LargestEuclideanCluster(points_board, grown, result.cluster_tolerance, options.min_cluster_size);
+    // The overhang hangs from the garment: a larger piece elsewhere (a cream wall touching
+    // the board's nose, below its top, matched a beige garment: dev household 31337_10 and
+    // _11 took 22k-24k wall points for the garment) is not it.
+    std::size_t kept = 0;
+    for (std::uint32_t i : with_overhang) kept += in_garment[i];
+    if (2 * kept >= result.garment.size()) result.garment = std::move(with_overhang);
+  }
+}
+
+}  // namespace
+
+SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const std::vector<Rgb>& colors,
+                                  const std::vector<std::uint32_t>& candidates,
+                                  const SegmentationOptions& options) {
+  options.Check();
+  IRONKIT_CHECK(colors.size() == points_board.size(), "segmentation needs one colour per point (got ",
+                colors.size(), " colours for ", points_board.size(), " points)");
+  SegmentationResult result;
+  result.candidates = candidates.size();
+  if (candidates.size() < static_cast<std::size_t>(std::max(options.clusters, options.min_cluster_size)))
+    return result;
+
+  const bool paper = options.features == SegmentationOptions::Features::kPaper;
+  const Eigen::MatrixXd f = KMeansFeatures(points_board, colors, candidates, options);
   KMeansOptions km;
   km.k = options.clusters;
   km.attempts = options.attempts;
@@ -483,92 +751,18 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
                 std::to_string(candidates.size()) + " candidates)");
   timer.Reset();
 
-  // Per-cluster statistics in metric board coordinates.
-  std::vector<Eigen::Vector3d> centroid(options.clusters, Eigen::Vector3d::Zero());
-  std::vector<std::size_t> count(options.clusters, 0);
-  Eigen::Vector3d all = Eigen::Vector3d::Zero();
-  for (std::size_t r = 0; r < candidates.size(); ++r) {
-    const Eigen::Vector3d p = points_board[candidates[r]].cast<double>();
-    centroid[clusters.labels[r]] += p;
-    ++count[clusters.labels[r]];
-    all += p;
-  }
-  all /= static_cast<double>(candidates.size());
-  int garment = -1;
-  double best = 0;
   const GarmentRule rule = options.rule == GarmentRule::kProudOfCover && paper ? GarmentRule::kHighestCentroid
                                                                                : options.rule;
-  for (int c = 0; c < options.clusters; ++c) {
-    if (count[c] == 0) continue;
-    centroid[c] /= static_cast<double>(count[c]);
-    double score = 0;
-    switch (rule) {
-      case GarmentRule::kHighestCentroid: score = centroid[c].z(); break;
-      case GarmentRule::kCentralCentroid: score = -(centroid[c] - all).head<2>().norm(); break;
-      case GarmentRule::kSmallest: score = -static_cast<double>(count[c]); break;
-      case GarmentRule::kProudOfCover: score = static_cast<double>(count[c]); break;  // refined below
-    }
-    if (garment < 0 || score > best) {
-      garment = c;
-      best = score;
-    }
-  }
+  const ClusterStats stats = MeasureClusters(points_board, candidates, clusters.labels, options.clusters);
+  const std::vector<Eigen::Vector3d>& centroid = stats.centroid;
+  const std::vector<std::size_t>& count = stats.count;
+  int garment = GarmentClusterByRule(stats, rule);
   result.garment_clusters.assign(options.clusters, 0);
   for (int c = 0; c < options.clusters; ++c)
     log::Debug("[perceive]   cluster " + std::to_string(c) + ": " + std::to_string(count[c]) + " points, mean height " +
                std::to_string(count[c] ? centroid[c].z() : 0.0) + " m");
   if (rule == GarmentRule::kProudOfCover) {
-    std::vector<int> level = ClusterLevels(points_board, candidates, clusters.labels, options);
-    // Depth only: the split is already the geometric evidence (cells standing proud of the
-    // board's lower plane). A thin garment's rim is smoothed by the fusion, so the step along
-    // the boundary can stay under min_garment_thickness (0.54 mm measured on a 1.8 mm trouser
-    // leg of the household set) while the two sides' mean heights differ by the full
-    // thickness: then the mean lift decides, for a substantial proud side only.
-    if (depth_only_split && level[0] == level[1] && level[0] != kNoLevel &&
-        static_cast<double>(count[1]) >= options.min_cluster_share * static_cast<double>(candidates.size()) &&
-        centroid[1].z() - centroid[0].z() >= std::max(options.min_garment_thickness, options.depth_only_min_lift))
-      level[1] = level[0] + 1;
-    int lowest = 1 << 30;
-    for (int c = 0; c < options.clusters; ++c)
-      if (count[c] > 0 && level[c] != kNoLevel) lowest = std::min(lowest, level[c]);
-    std::size_t largest = 0;
-    double garment_sum = 0, cover_sum = 0, garment_n = 0, cover_n = 0;
-    for (int c = 0; c < options.clusters; ++c)
-      if (count[c] > 0 && level[c] == lowest) cover_sum += centroid[c].z() * count[c], cover_n += count[c];
-    const bool cover_known = cover_n > 0;
-    const double cover_height = cover_known ? cover_sum / cover_n : 0.0;
-    cover_sum = cover_n = 0;
-    for (int c = 0; c < options.clusters; ++c) {
-      if (count[c] == 0) continue;
-      const double h = centroid[c].z() * static_cast<double>(count[c]);
-      // A cluster without a measurable boundary (a sliver, an island) is judged by its mean
-      // height against the cover's.
-      const bool raised = level[c] != kNoLevel ? level[c] > lowest
-                                                : cover_known &&
-                                                      centroid[c].z() - cover_height >= options.min_garment_thickness;
-      if (raised) {
-        result.garment_clusters[c] = 1;
-        garment_sum += h, garment_n += static_cast<double>(count[c]);
-        if (count[c] > largest) largest = count[c], garment = c;
-      } else {
-        cover_sum += h, cover_n += static_cast<double>(count[c]);
-      }
-    }
-    if (garment_n > 0 && cover_n > 0) {
-      result.garment_lift = garment_sum / garment_n - cover_sum / cover_n;
-    } else {
-      // Nothing stands proud (a garment thinner than the threshold, or no garment): the
-      // highest centroid, as the paper's rule would, and say so.
-      garment = -1;
-      for (int c = 0; c < options.clusters; ++c)
-        if (count[c] > 0 && (garment < 0 || centroid[c].z() > centroid[garment].z())) garment = c;
-      result.garment_clusters.assign(options.clusters, 0);
-      result.garment_clusters[garment] = 1;
-      result.nothing_proud = true;
-      result.warnings.push_back("segmentation unsure: no colour cluster stands " +
-                                std::to_string(options.min_garment_thickness * 1000) +
-                                " mm proud of its neighbours; the highest cluster was taken as the garment");
-    }
+    ProudOfCoverClusters(points_board, candidates, clusters.labels, stats, depth_only_split, options, result, garment);
   } else {
     result.garment_clusters[garment] = 1;
   }
@@ -579,73 +773,11 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   // mostly on it keeps one label; a mixed one, and every small one, takes each point's height
   // label. Only where the scan's height noise leaves the lift threshold under the cloth's
   // thickness (fused meshes; a raw depth frame's 3-4 mm threshold would cut a towel in two).
-  std::vector<int> point_garment;
-  if (rule == GarmentRule::kProudOfCover && !paper && !depth_only_split && options.split_mixed_clusters) {
-    double lift = 0;
-    const std::vector<int> proud = ProudCellLabels(points_board, candidates, options.depth_only_min_lift, &lift);
-    if (lift <= options.split_max_lift) {
-      std::vector<double> proud_share(options.clusters, 0.0);
-      for (std::size_t r = 0; r < candidates.size(); ++r) proud_share[clusters.labels[r]] += proud[r];
-      bool split = false;
-      std::vector<int> decided(options.clusters, -1);  // -1 = per point
-      std::vector<char> substantial(options.clusters, 0);
-      // A thin garment is not proud everywhere: its clusters' shares are relative to the most
-      // proud one (dev household: whole garment clusters 0.69-0.96, each scan's own within
-      // 10 %; mixed ones 0.43-0.67, cover 0.00-0.03).
-      double most_proud = 0;
-      for (int c = 0; c < options.clusters; ++c) {
-        if (count[c] == 0) continue;
-        proud_share[c] /= static_cast<double>(count[c]);
-        substantial[c] = static_cast<double>(count[c]) >= options.min_cluster_share * static_cast<double>(candidates.size());
-        if (substantial[c]) most_proud = std::max(most_proud, proud_share[c]);
-      }
-      const double whole = 0.8 * std::max(most_proud, 0.8);
-      for (int c = 0; c < options.clusters; ++c) {
-        if (!substantial[c]) continue;
-        if (proud_share[c] >= whole) decided[c] = 1;
-        else if (proud_share[c] <= 0.25) decided[c] = 0;
-        // A mixed cluster, or a whole cluster whose levels say the opposite of its heights.
-        if (decided[c] < 0 || decided[c] != (result.garment_clusters[c] ? 1 : 0)) split = true;
-        log::Debug("[perceive]   cluster " + std::to_string(c) + " proud share " + std::to_string(proud_share[c]));
-      }
-      // Only when the heights show a garment: a whole proud cluster or a mixed one (a bare
-      // board's clusters are all "cover" by height; that is no reason to relabel them).
-      bool proud_evidence = false;
-      for (int c = 0; c < options.clusters; ++c) proud_evidence |= substantial[c] && decided[c] != 0;
-      if (split && proud_evidence) {
-        point_garment.resize(candidates.size());
-        for (std::size_t r = 0; r < candidates.size(); ++r) {
-          const int d = decided[clusters.labels[r]];
-          point_garment[r] = d >= 0 ? d : proud[r];
-        }
-        result.nothing_proud = false;
-        result.by_height = true;  // the colour clusters no longer describe the garment
-        result.warnings.clear();
-        result.warnings.push_back("segmentation: colour clusters mix garment and cover; split by height "
-                                  "(segmentation.split_mixed_clusters)");
-      }
-    }
-  }
-  {
-    // Colour separation of the garment cluster from the rest (HSV cone, pooled std).
-    Eigen::Vector3d sum[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-    Eigen::Vector3d sq[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-    double cnt[2] = {0, 0};
-    for (std::size_t r = 0; r < candidates.size(); ++r) {
-      const Eigen::Vector3d c = HsvCone(colors[candidates[r]]);
-      const int g = result.garment_clusters[clusters.labels[r]] ? 0 : 1;
-      sum[g] += c;
-      sq[g] += c.cwiseProduct(c);
-      cnt[g] += 1;
-    }
-    if (cnt[0] > 0 && cnt[1] > 0) {
-      const Eigen::Vector3d m0 = sum[0] / cnt[0], m1 = sum[1] / cnt[1];
-      const double var0 = (sq[0] / cnt[0] - m0.cwiseProduct(m0)).sum();
-      const double var1 = (sq[1] / cnt[1] - m1.cwiseProduct(m1)).sum();
-      result.colour_distance = (m0 - m1).norm();
-      result.colour_separation = result.colour_distance / std::sqrt(std::max(1e-12, 0.5 * (var0 + var1)));
-    }
-  }
+  const std::vector<int> point_garment =
+      rule == GarmentRule::kProudOfCover && !paper && !depth_only_split && options.split_mixed_clusters
+          ? SplitMixedClusters(points_board, candidates, clusters.labels, count, options, result)
+          : std::vector<int>();
+  MeasureColourSeparation(colors, candidates, clusters.labels, result);
   if (result.colour_separation < options.min_colour_separation) return result;
   if (result.nothing_proud && result.colour_separation < options.min_colour_separation_unproud) {
     // Neither a height step nor a clear colour difference: a bare table or board split in two
@@ -662,17 +794,8 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
   for (std::size_t r = 0; r < candidates.size(); ++r)
     if (point_garment.empty() ? result.garment_clusters[clusters.labels[r]] != 0 : point_garment[r] != 0)
       members.push_back(candidates[r]);
-  if (!paper && options.raised_join_height > 0 && !members.empty()) {
-    // Cloth standing well above the board is garment whatever its colour: the shaded flank of
-    // a tall wrinkle clusters with a pale cover (dev household white towel on pale grey: 600
-    // of its 1,033 wrinkle points were cover, height JSI 0.51). Only what connects to the
-    // garment stays (the Euclidean cleanup below).
-    std::vector<char> member(points_board.size(), 0);
-    for (std::uint32_t i : members) member[i] = 1;
-    for (std::uint32_t i : candidates)
-      if (!member[i] && points_board[i].z() >= options.raised_join_height) members.push_back(i);
-    std::sort(members.begin(), members.end());
-  }
+  if (!paper && options.raised_join_height > 0 && !members.empty())
+    AddRaisedPoints(points_board, candidates, options.raised_join_height, members);
   result.point_spacing = TopViewSpacing(points_board, candidates);
   result.cluster_tolerance = std::max(
       options.cluster_tolerance, options.cluster_tolerance_spacing_factor * result.point_spacing);
@@ -683,63 +806,8 @@ SegmentationResult SegmentGarment(const std::vector<Vec3f>& points_board, const 
                 std::to_string(result.cluster_tolerance) + " m, point spacing " +
                 std::to_string(result.point_spacing) + " m)");
   timer.Reset();
-  if (!paper && options.include_overhang && point_garment.empty() && !result.garment.empty()) {
-    // Colour centres (HSV cone) per cluster, then the colour-matching points below the board.
-    const auto cone = [&](std::uint32_t i) { return HsvCone(colors[i]); };
-    std::vector<Eigen::Vector3d> centre(options.clusters, Eigen::Vector3d::Zero());
-    std::vector<double> n(options.clusters, 0.0);
-    for (std::size_t r = 0; r < candidates.size(); ++r) {
-      centre[clusters.labels[r]] += cone(candidates[r]);
-      n[clusters.labels[r]] += 1;
-    }
-    for (int c = 0; c < options.clusters; ++c)
-      if (n[c] > 0) centre[c] /= n[c];
-    // Colour references are the clusters large enough to take a level: a sliver of the hanging
-    // cloth itself (just below the board, judged cover by its height) must not vote.
-    std::vector<char> reference(options.clusters, 0);
-    bool any_reference = false;
-    for (int c = 0; c < options.clusters; ++c)
-      any_reference |= (reference[c] = n[c] > 0 && n[c] >= options.min_cluster_share * double(candidates.size()));
-    if (!any_reference)
-      for (int c = 0; c < options.clusters; ++c) reference[c] = n[c] > 0;
-    std::vector<char> in_garment(points_board.size(), 0);
-    for (std::uint32_t i : result.garment) in_garment[i] = 1;
-    // Hanging cloth lies along the garment's edge: within 3 cm (top view) of the garment.
-    // Anything else below the board that matches a garment colour (a real table's side and
-    // what stands under it) is not: uc3m blanket01_3d grew from 43k to 247k of 273k points.
-    const Footprint near_garment = MakeFootprint(points_board, result.garment, 0.01, 0.03, /*square=*/true);
-    std::vector<std::uint32_t> grown = result.garment;
-    for (std::size_t i = 0; i < points_board.size(); ++i) {
-      // Below the board plane (the band just under it included, so the cloth turning down over
-      // the edge stays connected to the top), down to overhang_depth.
-      const float z = points_board[i].z();
-      if (in_garment[i] || z >= 0.0f || z < -options.overhang_depth) continue;
-      if (!near_garment.mask.empty() && !near_garment.Contains(points_board[i])) continue;
-      const Eigen::Vector3d c = cone(static_cast<std::uint32_t>(i));
-      // Strictly nearer a garment colour than any cover colour (a tie is no evidence).
-      double to_garment = std::numeric_limits<double>::infinity(), to_cover = to_garment;
-      for (int k = 0; k < options.clusters; ++k) {
-        if (!reference[k]) continue;
-        double& d = result.garment_clusters[k] ? to_garment : to_cover;
-        d = std::min(d, (c - centre[k]).squaredNorm());
-      }
-      // The margin: two clusters of one colour (a depth-only scan's grey) have centres that
-      // differ by the rounding of their sums, which must not decide (a synthetic grey board
-      // tilted 1 mm/m lost the whole low half of its cover to the garment).
-      if (to_garment + 1e-6 < to_cover) grown.push_back(static_cast<std::uint32_t>(i));
-    }
-    if (grown.size() > result.garment.size()) {
-      std::sort(grown.begin(), grown.end());
-      std::vector<std::uint32_t> with_overhang =
-          LargestEuclideanCluster(points_board, grown, result.cluster_tolerance, options.min_cluster_size);
-      // The overhang hangs from the garment: a larger piece elsewhere (a cream wall touching
-      // the board's nose, below its top, matched a beige garment: dev household 31337_10 and
-      // _11 took 22k-24k wall points for the garment) is not it.
-      std::size_t kept = 0;
-      for (std::uint32_t i : with_overhang) kept += in_garment[i];
-      if (2 * kept >= result.garment.size()) result.garment = std::move(with_overhang);
-    }
-  }
+  if (!paper && options.include_overhang && point_garment.empty() && !result.garment.empty())
+    GrowOverhangByColour(points_board, colors, candidates, clusters.labels, options, result);
   return result;
 }
 
