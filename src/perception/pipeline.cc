@@ -247,27 +247,27 @@ Region FindWrinkleRegion(const DetectorInfo& detector, const PerceptionOptions& 
     result.fold_threshold = folds.threshold;
     result.fold_crests = folds.crests;
   }
+  // The band's input: the normalised projection, or a top-view detector's own image; or the
+  // region a top-view detector made itself (then no band).
+  TopViewOutput own;
+  const cv::Mat* band_input = &region.normalized;
   if (detector.IsTopView()) {
-    TopViewOutput own = detector.top_view(
-        TopViewInput{projection, region.inner_mask, result.relief_image, folds, noise_floor, options});
+    own = detector.top_view(TopViewInput{projection, region.inner_mask, result.relief_image, folds, noise_floor, options});
     region.normalized = own.shown;
+    band_input = &own.values;
     // The per-point value of a top-view detector: its image at the point's pixel.
     result.descriptor.assign(result.garment.size(), std::numeric_limits<float>::quiet_NaN());
     for (std::size_t i = 0; i < result.garment.size(); ++i)
       if (const int px = result.garment_pixel[i]; px >= 0 && !own.shown.empty())
         result.descriptor[i] = reinterpret_cast<const float*>(own.shown.data)[px];
     clock.Stage("detector_region");
-    region.region = own.region.empty()
-                        ? WrinkleRegion(own.values, region.inner_mask, options.region.lower_threshold,
-                                        options.region.upper_threshold, result.relief_image, grid.pixel_size, gates,
-                                        &region.blobs, result.fold_crests)
-                        : GateBlobs(own.region, region.inner_mask, result.relief_image, grid.pixel_size, gates,
-                                    &region.blobs, result.fold_crests);
-  } else {
-    region.region = WrinkleRegion(region.normalized, region.inner_mask, options.region.lower_threshold,
-                                  options.region.upper_threshold, result.relief_image, grid.pixel_size, gates,
-                                  &region.blobs, result.fold_crests);
   }
+  region.region = own.region.empty()
+                      ? WrinkleRegion(*band_input, region.inner_mask, options.region.lower_threshold,
+                                      options.region.upper_threshold, result.relief_image, grid.pixel_size, gates,
+                                      &region.blobs, result.fold_crests)
+                      : GateBlobs(own.region, region.inner_mask, result.relief_image, grid.pixel_size, gates,
+                                  &region.blobs, result.fold_crests);
   region.largest_blob = LargestBlobFilled(region.region);
   result.inner_mask = region.inner_mask;
   result.contour = region.contour;
