@@ -91,12 +91,28 @@ TEST(FoldTest, AFlatToppedBandIsNotAFold) {
       const double d = std::abs((x - kSize / 2) * kPixel);
       h.at<float>(y, x) += static_cast<float>(d < 0.015 ? 0.008 : d < 0.02 ? 0.008 * (0.02 - d) / 0.005 : 0.0);
     }
-  FoldOptions peaked;
-  peaked.min_peak_ratio = 0.15;
-  EXPECT_EQ(cv::countNonZero(Crests(h, peaked).crests), 0);
-  // With the peak test off (the default, see FoldOptions) the band is a "fold": the test is
-  // what rejects it.
-  EXPECT_GT(cv::countNonZero(Crests(h).crests), 0);
+  // The default per-piece test (min_crest_peak_ratio) rejects it, as does the per-pixel one.
+  EXPECT_EQ(cv::countNonZero(Crests(h).crests), 0);
+  FoldOptions per_pixel;
+  per_pixel.min_crest_peak_ratio = 0;
+  per_pixel.min_peak_ratio = 0.15;
+  EXPECT_EQ(cv::countNonZero(Crests(h, per_pixel).crests), 0);
+  // With both peak tests off the band is a "fold": the tests are what reject it.
+  FoldOptions off;
+  off.min_crest_peak_ratio = 0;
+  EXPECT_GT(cv::countNonZero(Crests(h, off).crests), 0);
+}
+
+TEST(FoldTest, AWideRoundFoldIsPeakedAsAPiece) {
+  // A 6 cm wide fold (the widest the far distance sees): its crest pieces pass the per-piece
+  // peak test, although its flanks' pixels are barely peaked at 1 cm.
+  cv::Mat h = Flat();
+  AddFold(h, true, 0.008, 0.06);
+  FoldOptions off;
+  off.min_crest_peak_ratio = 0;
+  const int without = cv::countNonZero(Crests(h, off).crests);
+  ASSERT_GT(without, 0);
+  EXPECT_EQ(cv::countNonZero(Crests(h).crests), without);
 }
 
 TEST(FoldTest, TheRoundedEdgeOfAFoldedOverLayerIsNotAFold) {
@@ -177,6 +193,9 @@ TEST(FoldTest, OptionsAreChecked) {
   EXPECT_THROW(o.Check(), Error);
   o = FoldOptions();
   o.min_prominence = 0;
+  EXPECT_THROW(o.Check(), Error);
+  o = FoldOptions();
+  o.min_crest_peak_ratio = 1.5;
   EXPECT_THROW(o.Check(), Error);
 }
 

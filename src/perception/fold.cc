@@ -21,6 +21,8 @@ void FoldOptions::Check() const {
   IRONKIT_CHECK_OPTION(max_side_step_ratio >= 0 && std::isfinite(max_side_step_ratio), "fold.max_side_step_ratio",
                        max_side_step_ratio, ">= 0 (0 = no side test)");
   IRONKIT_CHECK_OPTION(min_peak_ratio >= 0 && min_peak_ratio <= 1, "fold.min_peak_ratio", min_peak_ratio, "in [0, 1]");
+  IRONKIT_CHECK_OPTION(min_crest_peak_ratio >= 0 && min_crest_peak_ratio <= 1, "fold.min_crest_peak_ratio",
+                       min_crest_peak_ratio, "in [0, 1] (0 = off)");
   IRONKIT_CHECK_OPTION(min_crest_length >= 0, "fold.min_crest_length", min_crest_length, ">= 0 m");
   IRONKIT_CHECK_OPTION(outline_reach >= 0, "fold.outline_reach", outline_reach, ">= 0 m");
   IRONKIT_CHECK_OPTION(max_outline_fraction > 0 && max_outline_fraction <= 1, "fold.max_outline_fraction",
@@ -52,13 +54,14 @@ cv::Mat SmoothKnown(const cv::Mat& height, const cv::Mat& known, double sigma_px
 }  // namespace
 
 cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_size, double distance,
-                       const FoldOptions& options, double side_step_ratio) {
+                       const FoldOptions& options, double side_step_ratio, cv::Mat* best_direction) {
   options.Check();
   IRONKIT_CHECK(pixel_size > 0, "FoldProminence: pixel size must be > 0");
   const cv::Mat known = (height == height) & (mask > 0);  // NaN != NaN
   const cv::Mat h = SmoothKnown(height, known, options.smoothing / pixel_size);
   cv::Mat best(h.size(), CV_32F, cv::Scalar(-std::numeric_limits<float>::infinity()));
   cv::Mat side_step(h.size(), CV_32F, cv::Scalar(0.0f));  // |a - b| in the best direction
+  cv::Mat direction(h.size(), CV_8U, cv::Scalar(0));       // the best direction's index
   const double steps = distance / pixel_size;
   for (int k = 0; k < options.directions; ++k) {
     const double angle = M_PI * k / options.directions;
@@ -73,6 +76,7 @@ cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_
       const float* rb = h.ptr<float>(yb);
       float* out = best.ptr<float>(y);
       float* step = side_step.ptr<float>(y);
+      std::uint8_t* dir = direction.ptr<std::uint8_t>(y);
       for (int x = 0; x < h.cols; ++x) {
         const int xa = x - dx, xb = x + dx;
         if (xa < 0 || xb < 0 || xa >= h.cols || xb >= h.cols) continue;
@@ -82,6 +86,7 @@ cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_
         if (p > out[x]) {
           out[x] = p;
           step[x] = std::abs(a - b);
+          dir[x] = static_cast<std::uint8_t>(k);
         }
       }
     }
@@ -95,7 +100,27 @@ cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_
         if (std::isfinite(p) && side_step.at<float>(y, x) > side_step_ratio * std::max(p, 0.0f)) p = std::min(p, 0.0f);
       }
   best.setTo(kNaN, (best == -std::numeric_limits<float>::infinity()) | ~known);
+  if (best_direction) *best_direction = direction;
   return best;
+}
+
+cv::Mat DirectionalProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_size, double distance,
+                              const FoldOptions& options, const cv::Mat& direction) {
+  const cv::Mat known = (height == height) & (mask > 0);
+  const cv::Mat h = SmoothKnown(height, known, options.smoothing / pixel_size);
+  cv::Mat out(h.size(), CV_32F, cv::Scalar(kNaN));
+  const double steps = distance / pixel_size;
+  for (int y = 0; y < h.rows; ++y)
+    for (int x = 0; x < h.cols; ++x) {
+      const double angle = M_PI * direction.at<std::uint8_t>(y, x) / options.directions;
+      const int dx = static_cast<int>(std::lround(steps * std::cos(angle)));
+      const int dy = static_cast<int>(std::lround(steps * std::sin(angle)));
+      const int xa = x - dx, xb = x + dx, ya = y - dy, yb = y + dy;
+      if (xa < 0 || xb < 0 || ya < 0 || yb < 0 || xa >= h.cols || xb >= h.cols || ya >= h.rows || yb >= h.rows) continue;
+      const float c = h.at<float>(y, x), a = h.at<float>(ya, xa), b = h.at<float>(yb, xb);
+      if (c == c && a == a && b == b) out.at<float>(y, x) = c - std::max(a, b);
+    }
+  return out;
 }
 
 double FoldNoise(const cv::Mat& prominence, const cv::Mat& mask) {
@@ -116,7 +141,12 @@ FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::
   // The noise from every direction: skipping lopsided ones would bias noise upwards.
   out.noise = FoldNoise(FoldProminence(height, mask, pixel_size, options.far_distance, options), inner_mask);
   if (other_noise > 0) out.noise = std::min(out.noise, other_noise);
-  out.prominence = FoldProminence(height, mask, pixel_size, options.far_distance, options, options.max_side_step_ratio);
+  cv::Mat direction;
+  out.prominence =
+      FoldProminence(height, mask, pixel_size, options.far_distance, options, options.max_side_step_ratio, &direction);
+  const cv::Mat along = options.min_crest_peak_ratio > 0
+                            ? DirectionalProminence(height, mask, pixel_size, options.near_distance, options, direction)
+                            : cv::Mat();
   const cv::Mat near = FoldProminence(height, mask, pixel_size, options.near_distance, options);
   out.threshold = std::max(options.min_prominence, options.noise_factor * out.noise);
   cv::Mat candidate = cv::Mat::zeros(height.size(), CV_8U);
@@ -140,12 +170,17 @@ FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::
   cv::dilate(candidate, grouped, cv::Mat());
   const int n = cv::connectedComponents(grouped, labels, 8, CV_32S);
   std::vector<std::vector<cv::Point2f>> pieces(n);
+  std::vector<std::vector<float>> peak_ratios(n);  // near (along the fold's across direction) / far
   std::vector<int> near_outline(n, 0);
   for (int y = 0; y < labels.rows; ++y)
     for (int x = 0; x < labels.cols; ++x)
       if (const int l = candidate.at<std::uint8_t>(y, x) ? labels.at<int>(y, x) : 0) {
         pieces[l].emplace_back(x, y);
         if (outline_distance.at<float>(y + 1, x + 1) <= reach_px) ++near_outline[l];
+        if (!along.empty()) {
+          const float far = out.prominence.at<float>(y, x), a = along.at<float>(y, x);
+          peak_ratios[l].push_back(a == a && far > 0 ? a / far : 0.0f);
+        }
       }
   std::vector<char> keep(n, 0);
   for (int l = 1; l < n; ++l) {
@@ -153,7 +188,14 @@ FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::
     const double length = (std::max(box.size.width, box.size.height) + 1.0) * pixel_size;
     const bool along_outline = options.outline_reach > 0 &&
                                near_outline[l] > options.max_outline_fraction * static_cast<double>(pieces[l].size());
-    keep[l] = length >= options.min_crest_length && !along_outline;
+    bool peaked = true;
+    if (options.min_crest_peak_ratio > 0 && !peak_ratios[l].empty()) {
+      std::vector<float>& r = peak_ratios[l];
+      const std::size_t k = static_cast<std::size_t>(0.9 * static_cast<double>(r.size() - 1));
+      std::nth_element(r.begin(), r.begin() + k, r.end());
+      peaked = r[k] >= options.min_crest_peak_ratio;
+    }
+    keep[l] = length >= options.min_crest_length && !along_outline && peaked;
   }
   out.crests = cv::Mat::zeros(height.size(), CV_8U);
   for (int y = 0; y < labels.rows; ++y)

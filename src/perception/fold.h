@@ -46,6 +46,16 @@ struct FoldOptions {
   // trousers 142, 140, 100), but below 0.7 the tuning split (datasets/tune) picks a WiLD band
   // that fails paper10's floors (0.4, 0.3: WiLD tuned 0.54 -> 0.37; 0.5: one RSD scan floor).
   double max_side_step_ratio = 0.7;
+  // A crest piece is peaked as a whole: the 90th percentile over its pixels of near / far
+  // prominence, both along the fold's across direction (the far prominence's best one), is at
+  // least this. A collar band's, a placket's or a waistband's flat top keeps ~0 near prominence
+  // across its whole width; a crease's centre line is peaked even where its flanks are not (the
+  // per-pixel min_peak_ratio cut paper10's wide folds at their off-centre pixels). 0.1, set on
+  // development sets (height detector): real-dev false area 223 -> 214 cm² a frame (15/29
+  // creases kept), garments seed 6 JSI 0.601 -> 0.638, seed 5, household seed 2026 and paper10
+  // unchanged. 0.25 did more (real-dev 189 cm², garments 5 0.755, 6 0.663) but cut a wrinkle
+  // of household_04 (seed 2026: mean 0.878 -> 0.839); 0.15 cut it too. 0 = off.
+  double min_crest_peak_ratio = 0.1;
   double min_crest_length = 0.03;  // m: a crease is elongated (label rule: about 3 cm or longer)
   // A crest piece with more than max_outline_fraction of its pixels within outline_reach of
   // the garment's outline is a hem, a rolled edge or the turn of a folded-over layer, not a
@@ -70,8 +80,14 @@ struct FoldCrests {
 // height map (CV_32F, NaN where empty) over mask (CV_8U) at distance d (m).
 // Where the two sides of the best direction differ by more than side_step_ratio x the
 // prominence, the prominence is at most 0 (<= 0: no side test).
+// best_direction (optional): CV_8U, the index k of the best direction (angle pi k / directions).
 cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_size, double distance,
-                       const FoldOptions& options, double side_step_ratio = 0.0);
+                       const FoldOptions& options, double side_step_ratio = 0.0, cv::Mat* best_direction = nullptr);
+
+// Prominence at distance d along each pixel's given direction (CV_8U index, as above); NaN
+// where a side is off the garment.
+cv::Mat DirectionalProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_size, double distance,
+                              const FoldOptions& options, const cv::Mat& direction);
 
 // One-sided robust spread of a prominence image over mask (m); 0 with fewer than 50 pixels.
 double FoldNoise(const cv::Mat& prominence, const cv::Mat& mask);

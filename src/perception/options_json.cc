@@ -102,6 +102,7 @@ void VisitFields(PerceptionOptions& o, F&& f) {
   f("fold.min_prominence", o.fold.min_prominence);
   f("fold.noise_factor", o.fold.noise_factor);
   f("fold.min_peak_ratio", o.fold.min_peak_ratio);
+  f("fold.min_crest_peak_ratio", o.fold.min_crest_peak_ratio);
   f("fold.max_side_step_ratio", o.fold.max_side_step_ratio);
   f("fold.min_crest_length", o.fold.min_crest_length);
   f("fold.outline_reach", o.fold.outline_reach);
