@@ -53,15 +53,34 @@ cv::Mat SmoothKnown(const cv::Mat& height, const cv::Mat& known, double sigma_px
 
 }  // namespace
 
-cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_size, double distance,
-                       const FoldOptions& options, double side_step_ratio, cv::Mat* best_direction) {
+namespace {
+
+// The height map smoothed once (SmoothKnown) and where it is known (garment, not NaN).
+struct SmoothedHeight {
+  cv::Mat h, known;
+};
+
+SmoothedHeight Smooth(const cv::Mat& height, const cv::Mat& mask, double pixel_size, const FoldOptions& options) {
   options.Check();
   IRONKIT_CHECK(pixel_size > 0, "FoldProminence: pixel size must be > 0");
-  const cv::Mat known = (height == height) & (mask > 0);  // NaN != NaN
-  const cv::Mat h = SmoothKnown(height, known, options.smoothing / pixel_size);
-  cv::Mat best(h.size(), CV_32F, cv::Scalar(-std::numeric_limits<float>::infinity()));
-  cv::Mat side_step(h.size(), CV_32F, cv::Scalar(0.0f));  // |a - b| in the best direction
-  cv::Mat direction(h.size(), CV_8U, cv::Scalar(0));       // the best direction's index
+  SmoothedHeight s;
+  s.known = (height == height) & (mask > 0);  // NaN != NaN
+  s.h = SmoothKnown(height, s.known, options.smoothing / pixel_size);
+  return s;
+}
+
+// Prominence at one distance, best over the directions (NaN where no direction has both sides
+// on the garment), with the two sides' difference and the index of that best direction.
+struct ProminenceMaps {
+  cv::Mat best, side_step, direction;
+};
+
+ProminenceMaps Prominence(const SmoothedHeight& s, double pixel_size, double distance, const FoldOptions& options) {
+  const cv::Mat& h = s.h;
+  ProminenceMaps m;
+  m.best = cv::Mat(h.size(), CV_32F, cv::Scalar(-std::numeric_limits<float>::infinity()));
+  m.side_step = cv::Mat(h.size(), CV_32F, cv::Scalar(0.0f));  // |a - b| in the best direction
+  m.direction = cv::Mat(h.size(), CV_8U, cv::Scalar(0));
   const double steps = distance / pixel_size;
   for (int k = 0; k < options.directions; ++k) {
     const double angle = M_PI * k / options.directions;
@@ -74,9 +93,9 @@ cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_
       const float* row = h.ptr<float>(y);
       const float* ra = h.ptr<float>(ya);
       const float* rb = h.ptr<float>(yb);
-      float* out = best.ptr<float>(y);
-      float* step = side_step.ptr<float>(y);
-      std::uint8_t* dir = direction.ptr<std::uint8_t>(y);
+      float* out = m.best.ptr<float>(y);
+      float* step = m.side_step.ptr<float>(y);
+      std::uint8_t* dir = m.direction.ptr<std::uint8_t>(y);
       for (int x = 0; x < h.cols; ++x) {
         const int xa = x - dx, xb = x + dx;
         if (xa < 0 || xb < 0 || xa >= h.cols || xb >= h.cols) continue;
@@ -91,23 +110,28 @@ cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_
       }
     }
   }
-  // The side test in the fold's own across direction (the best one): a narrow bulge seen
-  // along a layer's edge is a ridge, seen across it a step.
-  if (side_step_ratio > 0)
-    for (int y = 0; y < h.rows; ++y)
-      for (int x = 0; x < h.cols; ++x) {
-        float& p = best.at<float>(y, x);
-        if (std::isfinite(p) && side_step.at<float>(y, x) > side_step_ratio * std::max(p, 0.0f)) p = std::min(p, 0.0f);
-      }
-  best.setTo(kNaN, (best == -std::numeric_limits<float>::infinity()) | ~known);
-  if (best_direction) *best_direction = direction;
-  return best;
+  m.best.setTo(kNaN, (m.best == -std::numeric_limits<float>::infinity()) | ~s.known);
+  return m;
 }
 
-cv::Mat DirectionalProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_size, double distance,
-                              const FoldOptions& options, const cv::Mat& direction) {
-  const cv::Mat known = (height == height) & (mask > 0);
-  const cv::Mat h = SmoothKnown(height, known, options.smoothing / pixel_size);
+// The side test in the fold's own across direction (the best one): a narrow bulge seen along a
+// layer's edge is a ridge, seen across it a step. Where the sides differ by more than
+// side_step_ratio x the prominence, the prominence is at most 0 (<= 0: no side test).
+cv::Mat WithSideTest(const ProminenceMaps& m, double side_step_ratio) {
+  cv::Mat p = m.best.clone();
+  if (side_step_ratio > 0)
+    for (int y = 0; y < p.rows; ++y)
+      for (int x = 0; x < p.cols; ++x) {
+        float& v = p.at<float>(y, x);
+        if (std::isfinite(v) && m.side_step.at<float>(y, x) > side_step_ratio * std::max(v, 0.0f)) v = std::min(v, 0.0f);
+      }
+  return p;
+}
+
+// Prominence at distance along each pixel's given direction (NaN where a side is off the garment).
+cv::Mat AlongDirection(const SmoothedHeight& s, double pixel_size, double distance, const FoldOptions& options,
+                       const cv::Mat& direction) {
+  const cv::Mat& h = s.h;
   cv::Mat out(h.size(), CV_32F, cv::Scalar(kNaN));
   const double steps = distance / pixel_size;
   for (int y = 0; y < h.rows; ++y)
@@ -121,6 +145,14 @@ cv::Mat DirectionalProminence(const cv::Mat& height, const cv::Mat& mask, double
       if (c == c && a == a && b == b) out.at<float>(y, x) = c - std::max(a, b);
     }
   return out;
+}
+
+}  // namespace
+
+cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_size, double distance,
+                       const FoldOptions& options, double side_step_ratio) {
+  const SmoothedHeight s = Smooth(height, mask, pixel_size, options);
+  return WithSideTest(Prominence(s, pixel_size, distance, options), side_step_ratio);
 }
 
 double FoldNoise(const cv::Mat& prominence, const cv::Mat& mask) {
@@ -138,23 +170,26 @@ double FoldNoise(const cv::Mat& prominence, const cv::Mat& mask) {
 FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::Mat& inner_mask,
                           double pixel_size, const FoldOptions& options, double other_noise) {
   FoldCrests out;
-  // The noise from every direction: skipping lopsided ones would bias noise upwards.
-  out.noise = FoldNoise(FoldProminence(height, mask, pixel_size, options.far_distance, options), inner_mask);
+  // The height map is smoothed once; the far prominence is measured once, its noise from every
+  // direction (skipping lopsided ones would bias noise upwards), the crests after the side test.
+  const SmoothedHeight smoothed = Smooth(height, mask, pixel_size, options);
+  const ProminenceMaps far = Prominence(smoothed, pixel_size, options.far_distance, options);
+  out.noise = FoldNoise(far.best, inner_mask);
   if (other_noise > 0) out.noise = std::min(out.noise, other_noise);
-  cv::Mat direction;
-  out.prominence =
-      FoldProminence(height, mask, pixel_size, options.far_distance, options, options.max_side_step_ratio, &direction);
+  out.prominence = WithSideTest(far, options.max_side_step_ratio);
   const cv::Mat along = options.min_crest_peak_ratio > 0
-                            ? DirectionalProminence(height, mask, pixel_size, options.near_distance, options, direction)
+                            ? AlongDirection(smoothed, pixel_size, options.near_distance, options, far.direction)
                             : cv::Mat();
-  const cv::Mat near = FoldProminence(height, mask, pixel_size, options.near_distance, options);
+  const cv::Mat near = options.min_peak_ratio > 0
+                           ? Prominence(smoothed, pixel_size, options.near_distance, options).best
+                           : cv::Mat();
   out.threshold = std::max(options.min_prominence, options.noise_factor * out.noise);
   cv::Mat candidate = cv::Mat::zeros(height.size(), CV_8U);
   for (int y = 0; y < height.rows; ++y)
     for (int x = 0; x < height.cols; ++x) {
-      const float far = out.prominence.at<float>(y, x), n = near.at<float>(y, x);
-      if (inner_mask.at<std::uint8_t>(y, x) && far >= out.threshold &&
-          (options.min_peak_ratio <= 0 || n >= options.min_peak_ratio * far))
+      const float p = out.prominence.at<float>(y, x);
+      if (inner_mask.at<std::uint8_t>(y, x) && p >= out.threshold &&
+          (options.min_peak_ratio <= 0 || near.at<float>(y, x) >= options.min_peak_ratio * p))
         candidate.at<std::uint8_t>(y, x) = 255;
     }
   // Distance to the garment's outline (the image border counts as outside).
@@ -178,8 +213,8 @@ FoldCrests FindFoldCrests(const cv::Mat& height, const cv::Mat& mask, const cv::
         pieces[l].emplace_back(x, y);
         if (outline_distance.at<float>(y + 1, x + 1) <= reach_px) ++near_outline[l];
         if (!along.empty()) {
-          const float far = out.prominence.at<float>(y, x), a = along.at<float>(y, x);
-          peak_ratios[l].push_back(a == a && far > 0 ? a / far : 0.0f);
+          const float p = out.prominence.at<float>(y, x), a = along.at<float>(y, x);
+          peak_ratios[l].push_back(a == a && p > 0 ? a / p : 0.0f);
         }
       }
   std::vector<char> keep(n, 0);

@@ -80,14 +80,8 @@ struct FoldCrests {
 // height map (CV_32F, NaN where empty) over mask (CV_8U) at distance d (m).
 // Where the two sides of the best direction differ by more than side_step_ratio x the
 // prominence, the prominence is at most 0 (<= 0: no side test).
-// best_direction (optional): CV_8U, the index k of the best direction (angle pi k / directions).
 cv::Mat FoldProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_size, double distance,
-                       const FoldOptions& options, double side_step_ratio = 0.0, cv::Mat* best_direction = nullptr);
-
-// Prominence at distance d along each pixel's given direction (CV_8U index, as above); NaN
-// where a side is off the garment.
-cv::Mat DirectionalProminence(const cv::Mat& height, const cv::Mat& mask, double pixel_size, double distance,
-                              const FoldOptions& options, const cv::Mat& direction);
+                       const FoldOptions& options, double side_step_ratio = 0.0);
 
 // One-sided robust spread of a prominence image over mask (m); 0 with fewer than 50 pixels.
 double FoldNoise(const cv::Mat& prominence, const cv::Mat& mask);

@@ -226,9 +226,8 @@ Region PrepareRegion(const cv::Mat& values, const cv::Mat& mask, const RegionOpt
 Region ExtractWrinkleRegion(const cv::Mat& values, const cv::Mat& mask, double pixel_size,
                             const RegionOptions& options) {
   Region out = PrepareRegion(values, mask, options);
-  const int min_pixels = static_cast<int>(std::ceil(options.min_blob_area_m2 / (pixel_size * pixel_size)));
-  out.region = ThresholdRegion(out.normalized, out.inner_mask, options.lower_threshold,
-                               options.upper_threshold, std::max(1, min_pixels), &out.blobs);
+  out.region = ThresholdRegion(out.normalized, out.inner_mask, options.lower_threshold, options.upper_threshold,
+                               MinBlobPixels(pixel_size, options), &out.blobs);
   out.largest_blob = LargestBlobFilled(out.region);
   return out;
 }
